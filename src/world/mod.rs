@@ -1,0 +1,344 @@
+//! World files: the RON schema, loading with located errors, semantic validation, and the
+//! geometry of roads and obstacles over time.
+//!
+//! ```no_run
+//! let world = prrtc::world::World::load("worlds/one_lane_left_turn.ron")?;
+//! println!("{} obstacles", world.spec.obstacles.len());
+//! # Ok::<(), prrtc::world::WorldError>(())
+//! ```
+
+pub mod locate;
+pub mod schema;
+mod validate;
+
+use std::path::{Path, PathBuf};
+
+pub use locate::Seg;
+pub use schema::*;
+
+use crate::geometry::{self, P, Shape};
+
+/// Largest world file accepted [bytes].
+pub const MAX_FILE_BYTES: u64 = 8 * 1024 * 1024;
+
+/// Why a world could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum WorldError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        /// File name.
+        file: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The file is larger than [`MAX_FILE_BYTES`].
+    #[error("{file}: file is {size} bytes, over the {MAX_FILE_BYTES}-byte limit for world files")]
+    TooLarge {
+        /// File name.
+        file: String,
+        /// Its size [bytes].
+        size: u64,
+    },
+    /// RON syntax or schema error (unknown field, missing field, wrong type).
+    #[error("{file}:{line}:{col}: {message}")]
+    Syntax {
+        /// File name.
+        file: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        col: usize,
+        /// ron's message.
+        message: String,
+    },
+    /// The file parsed but a value is not acceptable.
+    #[error("{file}:{line}:{col}: {field}: {message}")]
+    Invalid {
+        /// File name.
+        file: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        col: usize,
+        /// Field path with context, e.g. `obstacles[2] "van": kind.width`.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// A semantic problem before it is located in the source.
+#[derive(Debug, Clone)]
+pub(crate) struct Problem {
+    pub path: Vec<Seg>,
+    pub context: Option<String>,
+    pub message: String,
+}
+
+/// A loaded and validated world.
+#[derive(Debug, Clone)]
+pub struct World {
+    /// The parsed file.
+    pub spec: WorldSpec,
+    /// Display name: `spec.name` or the file stem.
+    pub name: String,
+    /// Where it was loaded from, if from a file.
+    pub source: Option<PathBuf>,
+    /// Road pieces as counter-clockwise convex polygons [m].
+    pub road_polygons: Vec<Vec<P>>,
+    /// Curb segments: the boundary of the union of the road pieces [m].
+    pub curbs: Vec<(P, P)>,
+}
+
+impl World {
+    /// Loads and validates a world file.
+    pub fn load(path: impl AsRef<Path>) -> Result<World, WorldError> {
+        let path = path.as_ref();
+        let file = path.display().to_string();
+        let meta = std::fs::metadata(path).map_err(|source| WorldError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        if meta.len() > MAX_FILE_BYTES {
+            return Err(WorldError::TooLarge {
+                file,
+                size: meta.len(),
+            });
+        }
+        let bytes = std::fs::read(path).map_err(|source| WorldError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        let text = String::from_utf8(bytes).map_err(|e| WorldError::Io {
+            file: file.clone(),
+            source: std::io::Error::new(std::io::ErrorKind::InvalidData, e.utf8_error()),
+        })?;
+        let mut w = Self::from_ron_named(&text, &file)?;
+        if w.spec.name.is_none() {
+            w.name = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "world".into());
+        }
+        w.source = Some(path.to_path_buf());
+        Ok(w)
+    }
+
+    /// Parses and validates a world from RON text; errors name the file as `<string>`.
+    pub fn from_ron_str(text: &str) -> Result<World, WorldError> {
+        Self::from_ron_named(text, "<string>")
+    }
+
+    /// Parses and validates a world from RON text, naming `file` in errors.
+    pub fn from_ron_named(text: &str, file: &str) -> Result<World, WorldError> {
+        if text.len() as u64 > MAX_FILE_BYTES {
+            return Err(WorldError::TooLarge {
+                file: file.into(),
+                size: text.len() as u64,
+            });
+        }
+        let opts = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+        let spec: WorldSpec = opts.from_str(text).map_err(|e| WorldError::Syntax {
+            file: file.into(),
+            line: e.span.start.line,
+            col: e.span.start.col,
+            message: e.code.to_string(),
+        })?;
+        if let Some(p) = validate::validate(&spec).into_iter().next() {
+            let loc = locate::Locator::new(text);
+            let (line, col) = loc.find(&p.path);
+            let field = match &p.context {
+                Some(c) => {
+                    // context is the prefix (e.g. `obstacles[2] "van"`); field is the rest
+                    format!(
+                        "{c}: {}",
+                        locate::path_string(&p.path[2.min(p.path.len())..])
+                    )
+                }
+                None => locate::path_string(&p.path),
+            };
+            return Err(WorldError::Invalid {
+                file: file.into(),
+                line,
+                col,
+                field,
+                message: p.message,
+            });
+        }
+        Ok(Self::from_spec(spec))
+    }
+
+    /// Builds a world from an already validated spec (no validation is repeated).
+    pub fn from_spec(spec: WorldSpec) -> World {
+        let road_polygons: Vec<Vec<P>> = spec.roads.iter().map(road_polygon).collect();
+        let curbs = geometry::union_boundary(&road_polygons);
+        World {
+            name: spec.name.clone().unwrap_or_else(|| "world".into()),
+            spec,
+            source: None,
+            road_polygons,
+            curbs,
+        }
+    }
+
+    /// Safety radius r_s [m] with its default (the ego width) resolved.
+    pub fn safety_radius(&self) -> f64 {
+        self.spec.sim.safety_radius.unwrap_or(self.spec.ego.width)
+    }
+
+    /// Whether a point is on the drivable area.
+    pub fn on_road(&self, p: &P) -> bool {
+        self.road_polygons
+            .iter()
+            .any(|r| geometry::convex_contains(r, p))
+    }
+
+    /// Number of obstacles that move.
+    pub fn moving_count(&self) -> usize {
+        self.spec
+            .obstacles
+            .iter()
+            .filter(|o| !matches!(o.motion, Motion::Static))
+            .count()
+    }
+
+    /// Pose of obstacle `i` at time `t` [s] (whether or not it has appeared yet).
+    pub fn obstacle_pose_at(&self, i: usize, t: f64) -> Pose {
+        self.spec.obstacles[i].pose_at(t)
+    }
+
+    /// World-frame shape of obstacle `i` at time `t`, or `None` before it appears.
+    pub fn obstacle_shape_at(&self, i: usize, t: f64) -> Option<Shape> {
+        let o = &self.spec.obstacles[i];
+        if o.appear_at.is_some_and(|a| t + 1e-9 < a) {
+            return None;
+        }
+        Some(o.shape_at_pose(&o.pose_at(t)))
+    }
+}
+
+/// The CCW polygon of a road piece.
+pub fn road_polygon(r: &RoadPiece) -> Vec<P> {
+    match r {
+        RoadPiece::Rect { min, max } => vec![
+            P::new(min.0, min.1),
+            P::new(max.0, min.1),
+            P::new(max.0, max.1),
+            P::new(min.0, max.1),
+        ],
+        RoadPiece::Polygon(pts) => {
+            geometry::ccw(&pts.iter().map(|&(x, y)| P::new(x, y)).collect::<Vec<_>>())
+        }
+    }
+}
+
+impl ObstacleKind {
+    /// Short kind name: `vehicle`, `pothole` or `block`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ObstacleKind::Vehicle { .. } => "vehicle",
+            ObstacleKind::Pothole(_) => "pothole",
+            ObstacleKind::Block(_) => "block",
+        }
+    }
+
+    /// Whether the ego may physically pass through it (potholes: an incident, not a bounce).
+    pub fn is_sensor(&self) -> bool {
+        matches!(self, ObstacleKind::Pothole(_))
+    }
+}
+
+impl ObstacleSpec {
+    /// Pose at time `t` [s] from its motion script.
+    pub fn pose_at(&self, t: f64) -> Pose {
+        let t0 = self.appear_at.unwrap_or(0.0);
+        let tm = (t - t0).max(0.0);
+        match &self.motion {
+            Motion::Static => self.pose,
+            Motion::Velocity { vx, vy } => Pose {
+                x: self.pose.x + vx * tm,
+                y: self.pose.y + vy * tm,
+                heading: self.pose.heading,
+            },
+            Motion::Route {
+                waypoints,
+                speed,
+                repeat,
+            } => route_pose(waypoints, *speed, *repeat, tm),
+        }
+    }
+
+    /// Velocity at time `t` [m/s], for constant-velocity prediction.
+    pub fn velocity_at(&self, t: f64) -> (f64, f64) {
+        let a = self.pose_at(t);
+        let b = self.pose_at(t + 0.05);
+        ((b.x - a.x) / 0.05, (b.y - a.y) / 0.05)
+    }
+
+    /// World-frame shape at the given pose.
+    pub fn shape_at_pose(&self, pose: &Pose) -> Shape {
+        match &self.kind {
+            ObstacleKind::Vehicle { length, width } => {
+                let (hl, hw) = (length / 2.0, width / 2.0);
+                Shape::Polygon(geometry::transform(
+                    &[(-hl, -hw), (hl, -hw), (hl, hw), (-hl, hw)],
+                    pose.x,
+                    pose.y,
+                    pose.heading,
+                ))
+            }
+            ObstacleKind::Pothole(PotholeShape::Circle { radius }) => Shape::Circle {
+                center: P::new(pose.x, pose.y),
+                radius: *radius,
+            },
+            ObstacleKind::Pothole(PotholeShape::Polygon(pts)) | ObstacleKind::Block(pts) => {
+                Shape::Polygon(geometry::ccw(&geometry::transform(
+                    pts,
+                    pose.x,
+                    pose.y,
+                    pose.heading,
+                )))
+            }
+        }
+    }
+}
+
+fn route_pose(wps: &[P2], speed: f64, repeat: bool, t: f64) -> Pose {
+    let seg_len = |k: usize| {
+        let (a, b) = (wps[k], wps[(k + 1) % wps.len()]);
+        ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt()
+    };
+    let nseg = if repeat { wps.len() } else { wps.len() - 1 };
+    let total: f64 = (0..nseg).map(seg_len).sum();
+    let mut d = speed * t;
+    if repeat && total > 0.0 {
+        d = d.rem_euclid(total);
+    }
+    let heading_of = |k: usize| {
+        let (a, b) = (wps[k], wps[(k + 1) % wps.len()]);
+        (b.1 - a.1).atan2(b.0 - a.0)
+    };
+    for k in 0..nseg {
+        let l = seg_len(k);
+        if d <= l || k == nseg - 1 {
+            let f = if l > 0.0 { (d / l).min(1.0) } else { 1.0 };
+            let (a, b) = (wps[k], wps[(k + 1) % wps.len()]);
+            return Pose {
+                x: a.0 + (b.0 - a.0) * f,
+                y: a.1 + (b.1 - a.1) * f,
+                heading: heading_of(k),
+            };
+        }
+        d -= l;
+    }
+    Pose {
+        x: wps[0].0,
+        y: wps[0].1,
+        heading: 0.0,
+    }
+}
+
+#[cfg(test)]
+mod tests;

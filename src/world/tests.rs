@@ -1,0 +1,160 @@
+use super::*;
+
+pub(crate) const MINIMAL: &str = r#"(
+    bounds: (min: (-20.0, -20.0), max: (20.0, 20.0)),
+    roads: [Rect(min: (-20.0, -4.0), max: (20.0, 4.0))],
+    start: (x: -15.0, y: -2.0, heading: 0.0),
+    destination: (x: 15.0, y: -2.0),
+    obstacles: [
+        (name: "van", kind: Vehicle(length: 4.5, width: 1.8), pose: (x: 0.0, y: -2.0)),
+        (name: "hole", kind: Pothole(Circle(radius: 0.6)), pose: (x: 5.0, y: 2.0)),
+    ],
+)"#;
+
+fn err(src: &str) -> String {
+    World::from_ron_named(src, "w.ron").unwrap_err().to_string()
+}
+
+#[test]
+fn minimal_world_loads_with_defaults() {
+    let w = World::from_ron_str(MINIMAL).unwrap();
+    assert_eq!(w.spec.obstacles.len(), 2);
+    assert_eq!(w.spec.sim.dt, 0.1);
+    assert_eq!(w.safety_radius(), w.spec.ego.width);
+    assert_eq!(w.spec.destination.tolerance, 1.5);
+    assert!((w.spec.ego.max_speed - 4.4704).abs() < 1e-9);
+    assert_eq!(w.curbs.len(), 4);
+}
+
+#[test]
+fn syntax_error_names_line_and_column() {
+    let src = MINIMAL.replace("(x: 15.0, y: -2.0)", "(x: 15.0 y: -2.0)");
+    let e = err(&src);
+    assert!(e.starts_with("w.ron:5:"), "{e}");
+}
+
+#[test]
+fn unknown_field_is_rejected_with_its_name() {
+    let src = MINIMAL.replace("heading: 0.0)", "heading: 0.0, speeed: 1.0)");
+    let e = err(&src);
+    assert!(e.starts_with("w.ron:4:"), "{e}");
+    assert!(e.contains("speeed"), "{e}");
+}
+
+#[test]
+fn negative_size_names_obstacle_field_and_position() {
+    let src = MINIMAL.replace("width: 1.8", "width: -1.0");
+    let e = err(&src);
+    assert_eq!(
+        e,
+        "w.ron:7:57: obstacles[0] \"van\": kind.width: must be > 0, got -1"
+    );
+}
+
+#[test]
+fn non_finite_number_is_rejected() {
+    let src = MINIMAL.replace("radius: 0.6", "radius: NaN");
+    let e = err(&src);
+    assert!(e.contains("kind.radius") && e.contains("finite"), "{e}");
+    assert!(e.starts_with("w.ron:8:53:"), "{e}");
+    let src = MINIMAL.replace("x: 15.0", "x: inf");
+    assert!(err(&src).contains("destination.x"));
+}
+
+#[test]
+fn wheelbase_must_be_shorter_than_length() {
+    let src = MINIMAL.replace(
+        "start:",
+        "ego: (length: 3.0, width: 1.8, wheelbase: 3.5),\n    start:",
+    );
+    let e = err(&src);
+    assert!(e.contains("ego.wheelbase") && e.contains("shorter"), "{e}");
+}
+
+#[test]
+fn start_off_road_inside_obstacle_or_out_of_bounds() {
+    let e = err(&MINIMAL.replace("x: -15.0, y: -2.0", "x: -15.0, y: 10.0"));
+    assert!(e.contains("start") && e.contains("off the roads"), "{e}");
+    let e = err(&MINIMAL.replace("x: -15.0, y: -2.0", "x: -40.0, y: -2.0"));
+    assert!(e.contains("start") && e.contains("bounds"), "{e}");
+    let e = err(&MINIMAL.replace("x: -15.0, y: -2.0", "x: -1.0, y: -2.0"));
+    assert!(e.contains("start") && e.contains("\"van\""), "{e}");
+    let e = err(&MINIMAL.replace("(x: 15.0, y: -2.0)", "(x: 5.0, y: 2.0)"));
+    assert!(e.contains("destination") && e.contains("\"hole\""), "{e}");
+}
+
+#[test]
+fn duplicate_names_rejected() {
+    let e = err(&MINIMAL.replace("\"hole\"", "\"van\""));
+    assert!(e.contains("obstacles[1]") && e.contains("duplicate"), "{e}");
+}
+
+#[test]
+fn empty_roads_and_zero_area_roads_rejected() {
+    let e = err(&MINIMAL.replace("[Rect(min: (-20.0, -4.0), max: (20.0, 4.0))]", "[]"));
+    assert!(e.contains("roads") && e.contains("at least one"), "{e}");
+    let e = err(&MINIMAL.replace("max: (20.0, 4.0)", "max: (20.0, -4.0)"));
+    assert!(e.contains("roads[0]"), "{e}");
+}
+
+#[test]
+fn short_route_rejected() {
+    let src = MINIMAL.replace(
+        "pose: (x: 0.0, y: -2.0)",
+        "pose: (x: 0.0, y: -2.0), motion: Route(waypoints: [(0.0, -2.0)], speed: 1.0)",
+    );
+    let e = err(&src);
+    assert!(e.contains("motion.waypoints") && e.contains("two"), "{e}");
+}
+
+#[test]
+fn non_convex_polygon_rejected() {
+    let src = MINIMAL.replace(
+        "Pothole(Circle(radius: 0.6))",
+        "Block([(0.0, 0.0), (2.0, 1.0), (0.0, 2.0), (1.0, 1.0)])",
+    );
+    let e = err(&src);
+    assert!(e.contains("kind") && e.contains("convex"), "{e}");
+}
+
+#[test]
+fn safety_radius_below_half_width_rejected() {
+    let src = MINIMAL.replace("obstacles:", "sim: (safety_radius: 0.5),\n    obstacles:");
+    let e = err(&src);
+    assert!(
+        e.contains("sim.safety_radius") && e.contains("half the ego width"),
+        "{e}"
+    );
+}
+
+#[test]
+fn implicit_some_and_explicit_some_both_work() {
+    let a = MINIMAL.replace("(x: 15.0, y: -2.0)", "(x: 15.0, y: -2.0, heading: 0.5)");
+    let b = MINIMAL.replace(
+        "(x: 15.0, y: -2.0)",
+        "(x: 15.0, y: -2.0, heading: Some(0.5))",
+    );
+    assert_eq!(
+        World::from_ron_str(&a).unwrap().spec.destination.heading,
+        Some(0.5)
+    );
+    assert_eq!(
+        World::from_ron_str(&b).unwrap().spec.destination.heading,
+        Some(0.5)
+    );
+}
+
+#[test]
+fn route_pose_moves_along_waypoints() {
+    let src = MINIMAL.replace(
+        "pose: (x: 0.0, y: -2.0)",
+        "motion: Route(waypoints: [(0.0, 10.0), (10.0, 10.0), (10.0, 0.0)], speed: 2.0)",
+    );
+    let w = World::from_ron_str(&src).unwrap();
+    let p = w.obstacle_pose_at(0, 2.5);
+    assert!((p.x - 5.0).abs() < 1e-9 && (p.y - 10.0).abs() < 1e-9 && p.heading.abs() < 1e-9);
+    let p = w.obstacle_pose_at(0, 7.5);
+    assert!((p.x - 10.0).abs() < 1e-9 && (p.y - 5.0).abs() < 1e-9);
+    let p = w.obstacle_pose_at(0, 100.0);
+    assert!((p.x - 10.0).abs() < 1e-9 && p.y.abs() < 1e-9);
+}
