@@ -78,6 +78,20 @@ impl Shape {
         }
     }
 
+    /// Signed distance from `p` to the shape's boundary, negative inside [m].
+    pub fn signed_distance(&self, p: &P) -> f64 {
+        match self {
+            Shape::Circle { center, radius } => (p - center).norm() - radius,
+            Shape::Polygon(pts) => {
+                let n = pts.len();
+                let d = (0..n)
+                    .map(|i| point_segment_distance(*p, pts[i], pts[(i + 1) % n]))
+                    .fold(f64::INFINITY, f64::min);
+                if convex_contains(pts, p) { -d } else { d }
+            }
+        }
+    }
+
     /// Centre of the shape (centroid of the vertices for polygons) [m].
     pub fn center(&self) -> P {
         match self {

@@ -1,11 +1,13 @@
 //! The `prrtc` command line: parses arguments, calls the library, maps errors to exit codes
 //! (0 success, 1 a failed plan or episode, 2 bad input).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use anyhow::Context;
 use clap::{Parser, Subcommand};
-use prrtc::world::World;
+use prrtc::planning::{self, PlanStatus, Problem};
+use prrtc::world::{PlannerKind, World};
 
 #[derive(Parser)]
 #[command(
@@ -25,12 +27,94 @@ enum Cmd {
         #[arg(required = true)]
         worlds: Vec<PathBuf>,
     },
+    /// Draw a world (roads, curbs, obstacles with outline points, start, destination).
+    Render {
+        /// World file.
+        world: PathBuf,
+        /// Output SVG file.
+        #[arg(short, long, default_value = "scene.svg")]
+        output: PathBuf,
+    },
+    /// Plan once in the world as sensed from the start and draw the plan.
+    Plan {
+        /// World file.
+        world: PathBuf,
+        /// Planner: rrt, prrt, rrt-connect or prrtc.
+        #[arg(long, default_value = "prrtc")]
+        planner: String,
+        /// Random seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Safety radius r_s from the ego centre line [m] (default: the world's, else the ego width).
+        #[arg(long)]
+        safety_radius: Option<f64>,
+        /// Output SVG of the plan.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Print the result as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Compare planners over seeds 0..N-1 (the paper's iteration table).
+    Compare {
+        /// World file.
+        world: PathBuf,
+        /// Runs per planner.
+        #[arg(long, default_value_t = 100)]
+        runs: usize,
+        /// Comma-separated planners.
+        #[arg(long, default_value = "rrt,prrt,rrt-connect,prrtc")]
+        planners: String,
+        /// Print the table as JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
+
+/// An input problem: exit code 2.
+#[derive(Debug)]
+struct BadInput(String);
+
+impl std::fmt::Display for BadInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadInput {}
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.cmd {
-        Cmd::Check { worlds } => check(&worlds),
+    let result = match cli.cmd {
+        Cmd::Check { worlds } => return check(&worlds),
+        Cmd::Render { world, output } => render(&world, &output),
+        Cmd::Plan {
+            world,
+            planner,
+            seed,
+            safety_radius,
+            output,
+            json,
+        } => plan(&world, &planner, seed, safety_radius, output.as_deref(), json),
+        Cmd::Compare {
+            world,
+            runs,
+            planners,
+            json,
+        } => compare(&world, runs, &planners, json),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            if e.downcast_ref::<BadInput>().is_some()
+                || e.downcast_ref::<prrtc::world::WorldError>().is_some()
+            {
+                ExitCode::from(2)
+            } else {
+                ExitCode::from(1)
+            }
+        }
     }
 }
 
@@ -55,4 +139,115 @@ fn check(paths: &[PathBuf]) -> ExitCode {
     } else {
         ExitCode::from(2)
     }
+}
+
+fn load(path: &Path) -> anyhow::Result<World> {
+    Ok(World::load(path)?)
+}
+
+fn planner_kind(name: &str) -> anyhow::Result<PlannerKind> {
+    PlannerKind::from_name(name).ok_or_else(|| {
+        BadInput(format!(
+            "--planner: unknown planner {name:?}; expected one of rrt, prrt, rrt-connect, prrtc"
+        ))
+        .into()
+    })
+}
+
+fn safety_radius(world: &World, r: Option<f64>) -> anyhow::Result<f64> {
+    let r = r.unwrap_or_else(|| world.safety_radius());
+    let half = world.spec.ego.width / 2.0;
+    if !r.is_finite() || r < half {
+        return Err(BadInput(format!(
+            "--safety-radius: must be a finite number of at least half the ego width ({half} m), got {r}"
+        ))
+        .into());
+    }
+    Ok(r)
+}
+
+fn render(world: &Path, output: &Path) -> anyhow::Result<ExitCode> {
+    let w = load(world)?;
+    let scene = prrtc::render::Scene::new(&w);
+    scene
+        .write(output)
+        .with_context(|| format!("writing {}", output.display()))?;
+    println!("wrote {}", output.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn plan(
+    world: &Path,
+    planner: &str,
+    seed: u64,
+    r: Option<f64>,
+    output: Option<&Path>,
+    json: bool,
+) -> anyhow::Result<ExitCode> {
+    let w = load(world)?;
+    let kind = planner_kind(planner)?;
+    let mut problem = Problem::at_start(&w);
+    problem.safety_radius = safety_radius(&w, r)?;
+    let sol = planning::plan(kind, &problem, seed);
+    if let Some(out) = output {
+        let title = format!(
+            "{} — {} (seed {seed}): {}",
+            w.name,
+            kind.name(),
+            sol.status.name()
+        );
+        prrtc::study::figures::plan_scene(&w, &sol, &title)
+            .write(out)
+            .with_context(|| format!("writing {}", out.display()))?;
+    }
+    let length = sol.path_length();
+    if json {
+        let v = serde_json::json!({
+            "planner": kind.name(),
+            "status": sol.status.name(),
+            "iterations": sol.stats.iterations,
+            "planning_time_ms": sol.stats.wall_time_s * 1000.0,
+            "path_length_m": length,
+            "smoothing_fallbacks": sol.stats.smoothing_fallbacks,
+            "tree_sizes": sol.stats.tree_sizes,
+            "hindering_obstacles": sol.trace.hindering,
+            "path": sol.smoothed.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!(
+            "{} {}: {} — {} iterations, {:.3} ms, path {:.2} m, {} trees{}",
+            w.name,
+            kind.name(),
+            sol.status.name(),
+            sol.stats.iterations,
+            sol.stats.wall_time_s * 1000.0,
+            length,
+            sol.trees.len(),
+            output
+                .map(|o| format!(", picture {}", o.display()))
+                .unwrap_or_default()
+        );
+    }
+    Ok(if sol.status == PlanStatus::Solved {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+fn compare(world: &Path, runs: usize, planners: &str, json: bool) -> anyhow::Result<ExitCode> {
+    let w = load(world)?;
+    let kinds = planners
+        .split(',')
+        .map(|s| planner_kind(s.trim()))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let problem = Problem::at_start(&w);
+    let c = prrtc::study::compare::compare(&w, &problem, &kinds, runs);
+    if json {
+        println!("{}", serde_json::to_string_pretty(&c)?);
+    } else {
+        print!("{}", c.table());
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -1,1 +1,403 @@
-//! planning (in progress).
+//! Sampling-based planners: RRT, pRRT, RRT-Connect and the paper's pRRT-Connect with
+//! intermediate goals (`prrtc`), plus piecewise Bezier smoothing.
+//!
+//! The split follows OMPL: a [`Problem`] (ProblemDefinition) says what is known, a
+//! [`Checker`](validity::Checker) (StateValidityChecker) says which states are valid, and a
+//! [`Planner`] turns a problem into a [`Solution`]. Outcomes are values
+//! ([`PlanStatus::NoPath`]), never panics. Planning knows nothing of rapier; it uses parry2d
+//! for geometry.
+//!
+//! **Iterations** are counted as in the paper's table: one iteration is one sample drawn and
+//! one extension attempted, summed over every tree grown for the plan, failed attempts
+//! included. A greedy *connect* step (RRT-Connect) counts one iteration per extension
+//! attempt.
+
+pub mod bezier;
+pub mod ppm;
+pub mod problem;
+pub mod prrtc;
+pub mod rrt;
+pub mod rrt_connect;
+pub mod tangent;
+pub mod tree;
+pub mod validity;
+
+use std::time::Instant;
+
+use rand::RngExt;
+pub use problem::{Obstacle, Problem, Target};
+use tree::{Extend, Steering, Tree};
+use validity::Checker;
+
+use crate::geometry::P;
+use crate::path::ReferencePath;
+use crate::vehicle::State;
+use crate::world::PlannerKind;
+
+/// The random generator every planner takes: seeded, portable, no global state.
+pub type PlanRng = rand::rngs::Xoshiro256PlusPlus;
+
+/// Outcome of a plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanStatus {
+    /// A valid path was found.
+    Solved,
+    /// The iteration (or time) budget ran out.
+    NoPath,
+    /// The start state is invalid (collides, off the road).
+    InvalidStart,
+    /// The destination is unusable (inside an obstacle or off the road).
+    InvalidGoal,
+}
+
+impl PlanStatus {
+    /// Name used in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlanStatus::Solved => "solved",
+            PlanStatus::NoPath => "no_path",
+            PlanStatus::InvalidStart => "invalid_start",
+            PlanStatus::InvalidGoal => "invalid_goal",
+        }
+    }
+}
+
+/// A grown tree, kept for pictures.
+#[derive(Debug, Clone)]
+pub struct TreeRecord {
+    /// What the tree was for, e.g. `start→goal 1`.
+    pub label: String,
+    /// Grown from the destination side (reversed model).
+    pub reversed: bool,
+    /// Edges (parent, child) [m].
+    pub edges: Vec<(P, P)>,
+}
+
+/// Statistics of one plan.
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct Stats {
+    /// Sampling iterations over all trees (see the module docs).
+    pub iterations: usize,
+    /// Node count of every tree grown.
+    pub tree_sizes: Vec<usize>,
+    /// Wall time [s].
+    pub wall_time_s: f64,
+    /// Smoothing pieces that failed the re-check and fell back.
+    pub smoothing_fallbacks: usize,
+}
+
+/// The intermediate-goal construction of pRRT-Connect, for pictures and reports.
+#[derive(Debug, Clone, Default)]
+pub struct PrrtcTrace {
+    /// The first, obstacle-free pRRT path.
+    pub initial_path: Vec<P>,
+    /// Names of the hindering obstacles, in the order they were found.
+    pub hindering: Vec<String>,
+    /// Points of interest of the hindering obstacles.
+    pub points_of_interest: Vec<P>,
+    /// Safety circles (centre, radius) [m].
+    pub safety_circles: Vec<(P, f64)>,
+    /// Tangent lines (from, tangent point) [m].
+    pub tangents: Vec<(P, P)>,
+    /// Every candidate intermediate goal.
+    pub intermediate_goals: Vec<P>,
+    /// The intermediate goals that were used.
+    pub chosen_goals: Vec<P>,
+}
+
+/// What a planner returns.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    /// Outcome.
+    pub status: PlanStatus,
+    /// Every tree grown.
+    pub trees: Vec<TreeRecord>,
+    /// The raw path: tree-node states, forward-driving order.
+    pub raw_path: Vec<State>,
+    /// Dense states along the raw path at the check resolution.
+    pub dense_path: Vec<State>,
+    /// The smoothed path positions [m].
+    pub smoothed: Vec<P>,
+    /// Reference path (arclength, heading, curvature) over the smoothed path.
+    pub reference: Option<ReferencePath>,
+    /// Statistics.
+    pub stats: Stats,
+    /// pRRT-Connect construction details (empty for the other planners).
+    pub trace: PrrtcTrace,
+}
+
+impl Solution {
+    fn failed(status: PlanStatus, run: Run<'_>) -> Self {
+        let stats = run.stats();
+        Solution {
+            status,
+            trees: run.trees,
+            raw_path: Vec::new(),
+            dense_path: Vec::new(),
+            smoothed: Vec::new(),
+            reference: None,
+            stats,
+            trace: run.trace,
+        }
+    }
+
+    /// Length of the smoothed path [m] (0 when unsolved).
+    pub fn path_length(&self) -> f64 {
+        self.smoothed
+            .windows(2)
+            .map(|w| (w[1] - w[0]).norm())
+            .sum()
+    }
+}
+
+/// A planning algorithm.
+pub trait Planner {
+    /// Command-line name.
+    fn name(&self) -> &'static str;
+    /// Plans; deterministic given the RNG state.
+    fn solve(&self, problem: &Problem, rng: &mut PlanRng) -> Solution;
+}
+
+/// The planner of a kind.
+pub fn planner(kind: PlannerKind) -> Box<dyn Planner + Send + Sync> {
+    match kind {
+        PlannerKind::Rrt => Box::new(rrt::Rrt { prob: false }),
+        PlannerKind::Prrt => Box::new(rrt::Rrt { prob: true }),
+        PlannerKind::RrtConnect => Box::new(rrt_connect::RrtConnect),
+        PlannerKind::Prrtc => Box::new(prrtc::Prrtc),
+    }
+}
+
+/// Plans once with a fresh RNG seeded from `seed`.
+pub fn plan(kind: PlannerKind, problem: &Problem, seed: u64) -> Solution {
+    let mut rng = <PlanRng as rand::SeedableRng>::seed_from_u64(seed);
+    planner(kind).solve(problem, &mut rng)
+}
+
+/// Goal bias of plain RRT: the fraction of samples drawn at the goal (OMPL's default).
+pub const RRT_GOAL_BIAS: f64 = 0.05;
+
+/// Largest heading difference accepted where two trees (or path parts) join [rad].
+pub const JOIN_HEADING_TOL: f64 = 0.5;
+
+/// How samples are drawn.
+pub(crate) enum Sampler {
+    /// Uniform over the drivable area, with goal bias toward `goal`.
+    Uniform {
+        map: ppm::Ppm,
+        goal: P,
+        goal_bias: f64,
+    },
+    /// The position probability map.
+    Ppm(ppm::Ppm),
+}
+
+impl Sampler {
+    pub(crate) fn sample(&self, rng: &mut PlanRng) -> Option<P> {
+        match self {
+            Sampler::Uniform {
+                map,
+                goal,
+                goal_bias,
+            } => {
+                if rng.random::<f64>() < *goal_bias {
+                    Some(*goal)
+                } else {
+                    map.sample(rng)
+                }
+            }
+            Sampler::Ppm(m) => m.sample(rng),
+        }
+    }
+}
+
+/// State shared by one planning call: budget, RNG, trees grown.
+pub(crate) struct Run<'a> {
+    pub problem: &'a Problem,
+    pub steering: Steering,
+    pub rng: &'a mut PlanRng,
+    pub iterations: usize,
+    pub budget: usize,
+    pub trees: Vec<TreeRecord>,
+    pub tree_sizes: Vec<usize>,
+    pub trace: PrrtcTrace,
+    started: Instant,
+    deadline: Option<f64>,
+}
+
+impl<'a> Run<'a> {
+    pub(crate) fn new(problem: &'a Problem, rng: &'a mut PlanRng) -> Self {
+        Run {
+            problem,
+            steering: Steering::from_problem(problem),
+            rng,
+            iterations: 0,
+            budget: problem.config.max_iterations,
+            trees: Vec::new(),
+            tree_sizes: Vec::new(),
+            trace: PrrtcTrace::default(),
+            started: Instant::now(),
+            deadline: problem.config.max_time_ms.map(|ms| ms / 1000.0),
+        }
+    }
+
+    pub(crate) fn exhausted(&self) -> bool {
+        self.iterations >= self.budget
+            || self
+                .deadline
+                .is_some_and(|d| self.started.elapsed().as_secs_f64() > d)
+    }
+
+    pub(crate) fn stats(&self) -> Stats {
+        Stats {
+            iterations: self.iterations,
+            tree_sizes: self.tree_sizes.clone(),
+            wall_time_s: self.started.elapsed().as_secs_f64(),
+            smoothing_fallbacks: 0,
+        }
+    }
+
+    pub(crate) fn record(&mut self, tree: &Tree, label: String) {
+        self.tree_sizes.push(tree.len());
+        self.trees.push(TreeRecord {
+            label,
+            reversed: tree.reversed,
+            edges: tree.edges(),
+        });
+    }
+
+    /// A sampler toward `goal` over the obstacles in `considered`.
+    pub(crate) fn sampler(&self, goal: P, considered: &[usize], biased: bool) -> Sampler {
+        let p = self.problem;
+        let c = p.config;
+        let (min, max) = p.bounds;
+        let params = ppm::PpmParams {
+            min,
+            max,
+            cell: c.ppm_cell,
+            goal,
+            bias: if biased { c.bias } else { 0.0 },
+            sigma_m: ppm::sigma_metres(c.sigma, c.sigma_units, min, max),
+            band: c.ppm_obstacle_band,
+            factor: c.ppm_obstacle_factor,
+        };
+        let roads = &p.roads;
+        let drivable =
+            |q: &P| roads.iter().any(|r| crate::geometry::convex_contains(r, q));
+        let dist = |q: &P| {
+            considered
+                .iter()
+                .filter_map(|&i| p.obstacles.get(i))
+                .map(|o| o.shape.signed_distance(q))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let map = ppm::Ppm::build(&params, &drivable, &dist);
+        if biased {
+            Sampler::Ppm(map)
+        } else {
+            Sampler::Uniform {
+                map,
+                goal,
+                goal_bias: RRT_GOAL_BIAS,
+            }
+        }
+    }
+
+    /// Grows `tree` toward `target` for at most `max_iters` iterations (and within the
+    /// overall budget); returns the node that reached the target.
+    pub(crate) fn grow(
+        &mut self,
+        tree: &mut Tree,
+        checker: &Checker,
+        sampler: &Sampler,
+        target: &Target,
+        max_iters: usize,
+    ) -> Option<usize> {
+        let mut local = 0;
+        while local < max_iters && !self.exhausted() {
+            local += 1;
+            self.iterations += 1;
+            let Some(sample) = sampler.sample(self.rng) else {
+                return None;
+            };
+            if let Extend::Reached(id) = tree.extend(sample, checker, &self.steering, target) {
+                return Some(id);
+            }
+        }
+        None
+    }
+
+    /// Start and goal checks shared by every planner.
+    pub(crate) fn precheck(&self, checker: &Checker) -> Option<PlanStatus> {
+        let p = self.problem;
+        if !checker.valid(&p.start) {
+            return Some(PlanStatus::InvalidStart);
+        }
+        let g = p.goal.pos;
+        let on_road = p.roads.iter().any(|r| crate::geometry::convex_contains(r, &g));
+        let inside = p
+            .obstacles
+            .iter()
+            .any(|o| o.shape.signed_distance(&g) < p.margin().max(1e-6));
+        if !on_road || inside {
+            return Some(PlanStatus::InvalidGoal);
+        }
+        None
+    }
+
+    /// Smooths a raw path, re-checks it with `checker` and builds the solution.
+    pub(crate) fn finish(mut self, raw: Vec<State>, dense: Vec<State>, checker: &Checker) -> Solution {
+        let pts: Vec<P> = raw.iter().map(|s| P::new(s.x, s.y)).collect();
+        let speed = self.steering.speed;
+        let mut accept = |piece: &[P]| piece_valid(piece, checker, speed);
+        let sm = bezier::smooth(&pts, 0.25, &mut accept);
+        let mut stats = self.stats();
+        stats.smoothing_fallbacks = sm.fallbacks;
+        let reference = ReferencePath::from_points(&sm.points);
+        Solution {
+            status: PlanStatus::Solved,
+            trees: std::mem::take(&mut self.trees),
+            raw_path: raw,
+            dense_path: dense,
+            smoothed: sm.points,
+            reference,
+            stats,
+            trace: std::mem::take(&mut self.trace),
+        }
+    }
+}
+
+/// Whether a polyline of positions is valid for the footprint, heading along the polyline,
+/// checked at the checker's resolution.
+pub fn piece_valid(piece: &[P], checker: &Checker, speed: f64) -> bool {
+    polyline_states(piece, speed, checker.resolution())
+        .iter()
+        .all(|s| checker.valid(s))
+}
+
+/// States along a polyline every `step` [m] with the heading of the local segment.
+pub fn polyline_states(pts: &[P], speed: f64, step: f64) -> Vec<State> {
+    let mut out = Vec::new();
+    for w in pts.windows(2) {
+        let d = w[1] - w[0];
+        let len = d.norm();
+        if len < 1e-9 {
+            continue;
+        }
+        let h = d.y.atan2(d.x);
+        let n = (len / step).ceil().max(1.0) as usize;
+        for k in 0..=n {
+            let q = w[0] + d * (k as f64 / n as f64);
+            out.push(State {
+                x: q.x,
+                y: q.y,
+                heading: h,
+                speed,
+            });
+        }
+    }
+    out
+}
+#[cfg(test)]
+mod tests;

@@ -1,1 +1,4 @@
-//! study (in progress).
+//! Studies: planner comparisons, episodes, sweeps, and the pictures that go with them.
+
+pub mod compare;
+pub mod figures;

@@ -297,7 +297,7 @@ impl Default for PlannerConfig {
             bias: 1000.0,
             sigma: 0.05,
             sigma_units: SigmaUnits::MapFraction,
-            ppm_cell: 0.5,
+            ppm_cell: 1.0,
             ppm_obstacle_band: 1.0,
             ppm_obstacle_factor: 0.1,
             check_resolution: 0.1,

@@ -158,3 +158,13 @@ fn route_pose_moves_along_waypoints() {
     let p = w.obstacle_pose_at(0, 100.0);
     assert!((p.x - 10.0).abs() < 1e-9 && p.y.abs() < 1e-9);
 }
+
+#[test]
+fn documented_example_loads() {
+    let doc = include_str!("../../docs/world-format.md");
+    let start = doc.find("```ron\n").expect("example block") + 7;
+    let end = start + doc[start..].find("```").unwrap();
+    let w = World::from_ron_str(&doc[start..end]).unwrap();
+    assert_eq!(w.spec.obstacles.len(), 5);
+    assert_eq!(w.moving_count(), 1);
+}

@@ -1,0 +1,135 @@
+//! The planning problem (OMPL's ProblemDefinition): what is known when a plan is asked for.
+
+use crate::geometry::{P, Shape};
+use crate::vehicle::{State, VehicleParams};
+use crate::world::{PlannerConfig, World};
+
+/// An obstacle as the planner sees it: its shape and the outline points that describe it
+/// (the paper describes every obstacle by its outline points).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Obstacle {
+    /// Name, for reports.
+    pub name: String,
+    /// Current world-frame shape.
+    pub shape: Shape,
+    /// Outline points at the sensing spacing [m].
+    pub outline: Vec<P>,
+}
+
+/// A region a tree tries to reach: a disc around `pos`, optionally with a heading window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Target {
+    /// Centre [m].
+    pub pos: P,
+    /// Radius [m].
+    pub radius: f64,
+    /// Required heading and tolerance [rad], if any.
+    pub heading: Option<(f64, f64)>,
+}
+
+impl Target {
+    /// Whether a state satisfies the target.
+    pub fn contains(&self, s: &State) -> bool {
+        let d = (P::new(s.x, s.y) - self.pos).norm();
+        d <= self.radius
+            && self.heading.is_none_or(|(h, tol)| {
+                crate::vehicle::wrap_angle(s.heading - h).abs() <= tol
+            })
+    }
+}
+
+/// Everything a planner needs.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    /// Map bounds (min, max) [m].
+    pub bounds: (P, P),
+    /// Drivable area: convex counter-clockwise polygons [m].
+    pub roads: Vec<Vec<P>>,
+    /// Road edges: the ego footprint may not touch them [m].
+    pub curbs: Vec<(P, P)>,
+    /// Obstacles known to the planner (detected ones).
+    pub obstacles: Vec<Obstacle>,
+    /// Ego dimensions and limits.
+    pub vehicle: VehicleParams,
+    /// Start state (rear axle).
+    pub start: State,
+    /// Destination region.
+    pub goal: Target,
+    /// Heading of the root of trees grown from the destination [rad].
+    pub goal_heading: f64,
+    /// Safety radius r_s from the ego centre line [m]; footprint clearance is r_s − w/2.
+    pub safety_radius: f64,
+    /// Planner parameters (budgets, steering, PPM).
+    pub config: PlannerConfig,
+}
+
+impl Problem {
+    /// A problem in `world` from `start` with the given known obstacles.
+    pub fn new(world: &World, start: State, obstacles: Vec<Obstacle>, safety_radius: f64) -> Self {
+        let d = world.spec.destination;
+        let goal_heading = d
+            .heading
+            .unwrap_or_else(|| (d.y - world.spec.start.y).atan2(d.x - world.spec.start.x));
+        let b = world.spec.bounds;
+        Problem {
+            bounds: (P::new(b.min.0, b.min.1), P::new(b.max.0, b.max.1)),
+            roads: world.road_polygons.clone(),
+            curbs: world.curbs.clone(),
+            obstacles,
+            vehicle: world.spec.ego,
+            start,
+            goal: Target {
+                pos: P::new(d.x, d.y),
+                radius: d.tolerance,
+                heading: None,
+            },
+            goal_heading,
+            safety_radius,
+            config: world.spec.planner,
+        }
+    }
+
+    /// The problem as sensed from the start pose at t = 0: obstacles present at t = 0 whose
+    /// outline comes within the sensing range of the start.
+    pub fn at_start(world: &World) -> Self {
+        let s = world.spec.start;
+        let start = State {
+            x: s.x,
+            y: s.y,
+            heading: s.heading,
+            speed: 0.0,
+        };
+        let range = world.spec.sensing.range;
+        let spacing = world.spec.sensing.outline_spacing;
+        let obstacles = (0..world.spec.obstacles.len())
+            .filter_map(|i| {
+                let shape = world.obstacle_shape_at(i, 0.0)?;
+                let outline = shape.outline_points(spacing);
+                let near = outline
+                    .iter()
+                    .any(|p| (p - P::new(s.x, s.y)).norm() <= range);
+                near.then(|| Obstacle {
+                    name: world.spec.obstacles[i].name.clone(),
+                    shape,
+                    outline,
+                })
+            })
+            .collect();
+        Self::new(world, start, obstacles, world.safety_radius())
+    }
+
+    /// The state at the destination used as the root of reversed trees.
+    pub fn goal_state(&self) -> State {
+        State {
+            x: self.goal.pos.x,
+            y: self.goal.pos.y,
+            heading: self.goal_heading,
+            speed: 0.0,
+        }
+    }
+
+    /// Footprint clearance the safety radius implies, r_s − w/2 [m].
+    pub fn margin(&self) -> f64 {
+        (self.safety_radius - self.vehicle.width / 2.0).max(0.0)
+    }
+}

@@ -1,0 +1,321 @@
+//! pRRT-Connect with intermediate goals: the paper's Algorithm 2.
+//!
+//! 1. Plan pRRT from the start to the destination considering **no** obstacles (only the
+//!    drivable area), then collision-check that path against the detected obstacles.
+//! 2. For the first hindering obstacle: its *points of interest* — its outline points,
+//!    keeping only those more than half the ego width apart — and for each a *safety circle*
+//!    of radius r_s (the safety radius, default one ego width).
+//! 3. Tangents from the segment's start P and from its destination D to each circle; the
+//!    start-side and destination-side tangents on the same side of the circle intersect in
+//!    an *intermediate goal*: two per point of interest ([`super::tangent`]).
+//! 4. Candidate goals are tried **shortest detour first** (|P−G| + |G−D|); for each, pRRT
+//!    grows a forward tree from P to G and a reversed tree from D back to the forward tree's
+//!    leaf, now considering the hindering obstacle(s); the first goal for which both succeed
+//!    is kept.
+//! 5. Both partial paths are checked against the remaining detected obstacles. A colliding
+//!    part is broken and the procedure recurses on it: the new start is the leaf of the
+//!    unbroken tree's side and the destination the broken tree's root (here: the broken
+//!    part's own end points), with every obstacle found so far considered.
+//! 6. The parts are concatenated and smoothed piecewise ([`super::bezier`]).
+//!
+//! Deviations from the paper, each for a stated reason:
+//! - The destination tree targets the *forward tree's leaf* (within `connect_distance`, with
+//!   a heading window of [`super::JOIN_HEADING_TOL`]) rather than the goal point itself, so the
+//!   two parts join into a drivable path instead of two branches that merely end near G.
+//! - The destination tree grows with the reversed bicycle model (the paper's Algorithm 2
+//!   grows `PRRT(x_d, x_g1)` forward, which would produce a path driving away from D).
+//! - Recursion depth is bounded (8) and every tree shares the plan's iteration budget; each
+//!   sub-tree gets at most `subtree_iterations`.
+//! - Candidate goals that fall inside an obstacle's inflated region or off the road are
+//!   skipped before any tree is grown.
+
+use super::tangent;
+use super::tree::Tree;
+use super::validity::{Checker, Hit};
+use super::{JOIN_HEADING_TOL, PlanRng, PlanStatus, Planner, Problem, Run, Solution, Target};
+use crate::geometry::P;
+use crate::vehicle::State;
+
+/// The paper's planner.
+pub struct Prrtc;
+
+/// Deepest recursion on broken parts.
+const MAX_DEPTH: usize = 8;
+/// At most this many intermediate goals are tried per hindering obstacle.
+const MAX_CANDIDATES: usize = 16;
+
+/// A path part: node states and dense states, forward-driving.
+struct Part {
+    nodes: Vec<State>,
+    dense: Vec<State>,
+}
+
+impl Planner for Prrtc {
+    fn name(&self) -> &'static str {
+        "prrtc"
+    }
+
+    fn solve(&self, problem: &Problem, rng: &mut PlanRng) -> Solution {
+        let mut run = Run::new(problem, rng);
+        let all = Checker::all(problem);
+        if let Some(s) = run.precheck(&all) {
+            return Solution::failed(s, run);
+        }
+        let goal_root = problem.goal_state();
+        let mut ctx = Ctx {
+            all: &all,
+            first: true,
+        };
+        match ctx.segment(&mut run, problem.start, problem.goal, goal_root, Vec::new(), 0) {
+            Some(part) => run.finish(part.nodes, part.dense, &all),
+            None => Solution::failed(PlanStatus::NoPath, run),
+        }
+    }
+}
+
+struct Ctx<'c> {
+    all: &'c Checker,
+    first: bool,
+}
+
+impl Ctx<'_> {
+    /// Plans a forward path from `start` into `goal` whose end can be continued from
+    /// `goal_root` (the root of reversed trees), avoiding every detected obstacle; obstacles
+    /// in `considered` are avoided from the outset.
+    fn segment(
+        &mut self,
+        run: &mut Run<'_>,
+        start: State,
+        goal: Target,
+        goal_root: State,
+        considered: Vec<usize>,
+        depth: usize,
+    ) -> Option<Part> {
+        if depth > MAX_DEPTH || run.exhausted() {
+            return None;
+        }
+        let problem = run.problem;
+        let checker = Checker::new(problem, &considered);
+        let sampler = run.sampler(goal.pos, &considered, true);
+        let mut tree = Tree::new(start, false);
+        let budget = if self.first {
+            problem.config.subtree_iterations.max(problem.config.max_iterations / 4)
+        } else {
+            problem.config.subtree_iterations
+        };
+        let reached = run.grow(&mut tree, &checker, &sampler, &goal, budget);
+        run.record(
+            &tree,
+            format!("pRRT {} obstacle(s) considered, depth {depth}", considered.len()),
+        );
+        let id = reached?;
+        let (nodes, dense) = tree.path(id, &checker, &run.steering);
+        let mut part = Part { nodes, dense };
+        if self.first {
+            run.trace.initial_path = part.nodes.iter().map(|s| P::new(s.x, s.y)).collect();
+            self.first = false;
+        }
+        if !goal.heading.is_none() || depth > 0 {
+            // a posed sub-goal: join exactly onto the goal root
+            self.append_join(&mut part, &goal_root, &checker)?;
+        }
+        let Some(hit) = self.first_obstacle(&part.dense, &considered) else {
+            return Some(part);
+        };
+        // the part is hindered by obstacle `hit`: go around it via intermediate goals
+        let mut cons = considered.clone();
+        cons.push(hit);
+        let name = problem.obstacles[hit].name.clone();
+        if !run.trace.hindering.contains(&name) {
+            run.trace.hindering.push(name);
+        }
+        let cons_checker = Checker::new(problem, &cons);
+        let goals = self.candidate_goals(run, &start, &goal, hit, &cons_checker);
+        for g in goals {
+            if run.exhausted() {
+                return None;
+            }
+            if let Some(p) = self.via(run, start, goal, goal_root, g, &cons, &cons_checker, depth) {
+                run.trace.chosen_goals.push(g);
+                return Some(p);
+            }
+        }
+        None
+    }
+
+    /// Tries one intermediate goal `g`: forward tree start → g, reversed tree goal_root →
+    /// forward leaf, then repairs broken parts recursively.
+    #[allow(clippy::too_many_arguments)]
+    fn via(
+        &mut self,
+        run: &mut Run<'_>,
+        start: State,
+        goal: Target,
+        goal_root: State,
+        g: P,
+        cons: &[usize],
+        checker: &Checker,
+        depth: usize,
+    ) -> Option<Part> {
+        let problem = run.problem;
+        let sub = problem.config.subtree_iterations;
+        let t1_target = Target {
+            pos: g,
+            radius: problem.config.connect_distance.max(1.0),
+            heading: None,
+        };
+        let s1 = run.sampler(g, cons, true);
+        let mut t1 = Tree::new(start, false);
+        let r1 = run.grow(&mut t1, checker, &s1, &t1_target, sub);
+        run.record(&t1, format!("start→intermediate goal ({:.1}, {:.1})", g.x, g.y));
+        let leaf1 = r1?;
+        let leaf1_state = t1.nodes()[leaf1].state;
+        let t2_target = Target {
+            pos: P::new(leaf1_state.x, leaf1_state.y),
+            radius: problem.config.connect_distance,
+            heading: Some((leaf1_state.heading, JOIN_HEADING_TOL)),
+        };
+        let s2 = run.sampler(t2_target.pos, cons, true);
+        let mut t2 = Tree::new(goal_root, true);
+        let r2 = run.grow(&mut t2, checker, &s2, &t2_target, sub);
+        run.record(&t2, format!("destination→intermediate goal ({:.1}, {:.1})", g.x, g.y));
+        let leaf2 = r2?;
+        let (n1, d1) = t1.path(leaf1, checker, &run.steering);
+        let (n2, d2) = t2.path(leaf2, checker, &run.steering);
+        let mut p1 = Part { nodes: n1, dense: d1 };
+        let p2 = Part { nodes: n2, dense: d2 };
+        let leaf2_state = p2.nodes[0];
+        // join leaf1 → leaf2
+        self.append_join(&mut p1, &leaf2_state, checker)?;
+        let p1_broken = self.first_obstacle(&p1.dense, cons).is_some();
+        let p2_broken = self.first_obstacle(&p2.dense, cons).is_some();
+        let p1 = if p1_broken {
+            let t = Target {
+                pos: P::new(leaf2_state.x, leaf2_state.y),
+                radius: problem.config.connect_distance,
+                heading: Some((leaf2_state.heading, JOIN_HEADING_TOL)),
+            };
+            self.segment(run, start, t, leaf2_state, cons.to_vec(), depth + 1)?
+        } else {
+            p1
+        };
+        let p2 = if p2_broken {
+            let from = *p1.nodes.last()?;
+            self.segment(run, from, goal, goal_root, cons.to_vec(), depth + 1)?
+        } else {
+            p2
+        };
+        Some(concat(p1, p2))
+    }
+
+    /// Appends a checked straight join from the part's last state to `to`.
+    fn append_join(&self, part: &mut Part, to: &State, checker: &Checker) -> Option<()> {
+        let last = *part.nodes.last()?;
+        let d = ((to.x - last.x).powi(2) + (to.y - last.y).powi(2)).sqrt();
+        if d < 1e-9 {
+            return Some(());
+        }
+        let js = checker.join_states(&last, to);
+        if !js.iter().all(|s| checker.valid(s)) {
+            return None;
+        }
+        part.dense.extend(js);
+        let mut t = *to;
+        t.speed = last.speed;
+        part.nodes.push(t);
+        Some(())
+    }
+
+    /// The first obstacle not in `considered` that the dense path hits.
+    fn first_obstacle(&self, dense: &[State], considered: &[usize]) -> Option<usize> {
+        dense.iter().find_map(|s| match self.all.hit(s) {
+            Some(Hit::Obstacle(i)) if !considered.contains(&i) => Some(i),
+            _ => None,
+        })
+    }
+
+    /// Intermediate goals around obstacle `o`, shortest detour first.
+    fn candidate_goals(
+        &self,
+        run: &mut Run<'_>,
+        start: &State,
+        goal: &Target,
+        o: usize,
+        checker: &Checker,
+    ) -> Vec<P> {
+        let problem = run.problem;
+        let r = problem.safety_radius;
+        let w = problem.vehicle.width;
+        let pois = points_of_interest(&problem.obstacles[o].outline, w / 2.0);
+        let s = P::new(start.x, start.y);
+        let d = goal.pos;
+        let mut goals: Vec<(f64, P)> = Vec::new();
+        for &c in &pois {
+            run.trace.points_of_interest.push(c);
+            run.trace.safety_circles.push((c, r));
+            for from in [s, d] {
+                if let Some(ts) = tangent::tangent_points(from, c, r) {
+                    for t in ts {
+                        run.trace.tangents.push((from, t));
+                    }
+                }
+            }
+            for g in tangent::intermediate_goals(s, d, c, r) {
+                run.trace.intermediate_goals.push(g);
+                if !goal_usable(&g, problem, checker) {
+                    continue;
+                }
+                let cost = (g - s).norm() + (d - g).norm();
+                goals.push((cost, g));
+            }
+        }
+        goals.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut out: Vec<P> = Vec::new();
+        for (_, g) in goals {
+            if out.iter().all(|q| (q - g).norm() > 0.5) {
+                out.push(g);
+            }
+            if out.len() >= MAX_CANDIDATES {
+                break;
+            }
+        }
+        out
+    }
+}
+
+/// Outline points kept as points of interest: greedily, each more than `min_gap` [m] from
+/// every point kept before (the paper keeps points "with a distance more than half the width
+/// of the ego vehicle").
+pub fn points_of_interest(outline: &[P], min_gap: f64) -> Vec<P> {
+    let mut out: Vec<P> = Vec::new();
+    for p in outline {
+        if out.iter().all(|q| (q - p).norm() > min_gap) {
+            out.push(*p);
+        }
+    }
+    out
+}
+
+/// An intermediate goal is usable when it is on the road, inside the bounds and its
+/// safety circle is clear of every considered obstacle.
+fn goal_usable(g: &P, problem: &Problem, checker: &Checker) -> bool {
+    let (lo, hi) = problem.bounds;
+    if !(g.x.is_finite() && g.y.is_finite()) || g.x < lo.x || g.x > hi.x || g.y < lo.y || g.y > hi.y {
+        return false;
+    }
+    if !problem.roads.iter().any(|r| crate::geometry::convex_contains(r, g)) {
+        return false;
+    }
+    let _ = checker;
+    problem
+        .obstacles
+        .iter()
+        .all(|o| o.shape.signed_distance(g) >= problem.safety_radius * 0.999)
+}
+
+fn concat(mut a: Part, b: Part) -> Part {
+    // b starts where a ends (a's last node is b's first)
+    a.nodes.extend(b.nodes.into_iter().skip(1));
+    a.dense.extend(b.dense.into_iter().skip(1));
+    a
+}

@@ -1,0 +1,147 @@
+//! RRT-Connect (Kuffner & LaValle 2000) with kinodynamic trees.
+//!
+//! One tree grows forward from the start, the other with the **reversed** bicycle model from
+//! the destination (rooted at the destination with its heading), so that the joined path
+//! drives forward. Each iteration extends one tree toward a uniform sample and then lets the
+//! other tree *connect*: extend greedily toward the new node until it is within
+//! `connect_distance` of it with a heading within [`super::JOIN_HEADING_TOL`], or is trapped.
+//! The trees swap roles every iteration. The two branches are joined by a short straight
+//! segment that is checked like any motion. The forward tree reaching the destination disc
+//! on its own also ends the search.
+//!
+//! Deviation from the holonomic original: "reached" is a distance-and-heading window rather
+//! than exact equality, since two bicycle trees never meet exactly.
+
+use super::tree::{Extend, Tree};
+use super::validity::Checker;
+use super::{JOIN_HEADING_TOL, PlanRng, PlanStatus, Planner, Problem, Run, Solution, Target};
+use crate::geometry::P;
+use crate::vehicle::State;
+
+/// Bidirectional RRT-Connect.
+pub struct RrtConnect;
+
+/// Greedy connect steps per iteration at most.
+const CONNECT_STEPS: usize = 40;
+
+impl Planner for RrtConnect {
+    fn name(&self) -> &'static str {
+        "rrt-connect"
+    }
+
+    fn solve(&self, problem: &Problem, rng: &mut PlanRng) -> Solution {
+        let mut run = Run::new(problem, rng);
+        let all: Vec<usize> = (0..problem.obstacles.len()).collect();
+        let checker = Checker::new(problem, &all);
+        if let Some(s) = run.precheck(&checker) {
+            return Solution::failed(s, run);
+        }
+        if !checker.valid(&problem.goal_state()) {
+            return Solution::failed(PlanStatus::InvalidGoal, run);
+        }
+        let sampler = run.sampler(problem.goal.pos, &all, false);
+        let mut fwd = Tree::new(problem.start, false);
+        let mut bwd = Tree::new(problem.goal_state(), true);
+        let mut forward_turn = true;
+        let nowhere = Target {
+            pos: P::new(f64::NAN, f64::NAN),
+            radius: -1.0,
+            heading: None,
+        };
+        let mut found: Option<(usize, usize)> = None;
+        while !run.exhausted() {
+            run.iterations += 1;
+            let Some(sample) = sampler.sample(run.rng) else {
+                break;
+            };
+            let (a, b) = if forward_turn {
+                (&mut fwd, &mut bwd)
+            } else {
+                (&mut bwd, &mut fwd)
+            };
+            let goal_t = if forward_turn { problem.goal } else { nowhere };
+            match a.extend(sample, &checker, &run.steering, &goal_t) {
+                Extend::Trapped => {}
+                Extend::Reached(id) => {
+                    // the forward tree landed in the destination disc
+                    let (raw, dense) = fwd.path(id, &checker, &run.steering);
+                    run.record(&fwd, "rrt-connect start".into());
+                    run.record(&bwd, "rrt-connect destination".into());
+                    return run.finish(raw, dense, &checker);
+                }
+                Extend::Advanced(new) => {
+                    let ns = a.nodes()[new].state;
+                    if let Some(j) = connect(&mut run, b, &ns, &checker) {
+                        found = Some(if forward_turn { (new, j) } else { (j, new) });
+                        break;
+                    }
+                }
+            }
+            forward_turn = !forward_turn;
+        }
+        run.record(&fwd, "rrt-connect start".into());
+        run.record(&bwd, "rrt-connect destination".into());
+        let Some((i, j)) = found else {
+            return Solution::failed(PlanStatus::NoPath, run);
+        };
+        let (mut raw, mut dense) = fwd.path(i, &checker, &run.steering);
+        let (raw2, dense2) = bwd.path(j, &checker, &run.steering);
+        let a = *raw.last().expect("path has its root");
+        dense.extend(checker.join_states(&a, &raw2[0]));
+        raw.extend(raw2);
+        dense.extend(dense2.into_iter().skip(1));
+        run.finish(raw, dense, &checker)
+    }
+}
+
+/// Extends `tree` greedily toward `to` until it joins it (returns the joining node) or
+/// is trapped. Each extension attempt is one iteration.
+pub(crate) fn connect(run: &mut Run<'_>, tree: &mut Tree, to: &State, checker: &Checker) -> Option<usize> {
+    let target = Target {
+        pos: P::new(to.x, to.y),
+        radius: run.problem.config.connect_distance,
+        heading: Some((to.heading, JOIN_HEADING_TOL)),
+    };
+    let mut near = tree.nearest(target.pos);
+    if target.contains(&tree.nodes()[near].state) && joinable(tree, near, to, checker) {
+        return Some(near);
+    }
+    let mut best = f64::INFINITY;
+    for _ in 0..CONNECT_STEPS {
+        if run.exhausted() {
+            return None;
+        }
+        run.iterations += 1;
+        match tree.extend_from(near, target.pos, checker, &run.steering, &target) {
+            Extend::Trapped => return None,
+            Extend::Reached(id) => {
+                if joinable(tree, id, to, checker) {
+                    return Some(id);
+                }
+                return None;
+            }
+            Extend::Advanced(id) => {
+                let s = tree.nodes()[id].state;
+                let d = (P::new(s.x, s.y) - target.pos).norm();
+                if d >= best - 1e-6 {
+                    return None; // no longer getting closer
+                }
+                best = d;
+                near = id;
+            }
+        }
+    }
+    None
+}
+
+/// Whether node `i` of `tree` and the state `to` can be joined by a straight checked
+/// segment (in driving order).
+fn joinable(tree: &Tree, i: usize, to: &State, checker: &Checker) -> bool {
+    let s = tree.nodes()[i].state;
+    let states = if tree.reversed {
+        checker.join_states(to, &s)
+    } else {
+        checker.join_states(&s, to)
+    };
+    states.iter().all(|q| checker.valid(q))
+}

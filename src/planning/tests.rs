@@ -1,0 +1,161 @@
+//! Planner tests over the shipped worlds and small synthetic ones.
+
+use super::validity::Checker;
+use super::*;
+use crate::world::World;
+
+fn worlds() -> Vec<World> {
+    let mut paths: Vec<_> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds"))
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .collect();
+    paths.sort();
+    paths.iter().map(|p| World::load(p).unwrap()).collect()
+}
+
+/// Re-validates a solution at 4× finer resolution: the dense raw path and the smoothed path.
+fn assert_valid(problem: &Problem, sol: &Solution, what: &str) {
+    let fine = Checker::with_resolution(
+        problem,
+        &(0..problem.obstacles.len()).collect::<Vec<_>>(),
+        problem.config.check_resolution / 4.0,
+    );
+    // raw: re-densify each node-to-node motion at the finer resolution
+    for s in &sol.dense_path {
+        assert!(fine.valid(s), "{what}: raw path state {s:?} invalid at 4x resolution");
+    }
+    let states = polyline_states(&sol.smoothed, 1.0, fine.resolution());
+    for s in &states {
+        assert!(fine.valid(s), "{what}: smoothed path state {s:?} invalid at 4x resolution");
+    }
+    let first = sol.smoothed.first().unwrap();
+    assert!((first.x - problem.start.x).abs() < 1e-9 && (first.y - problem.start.y).abs() < 1e-9);
+    let last = sol.smoothed.last().unwrap();
+    assert!(
+        (last - problem.goal.pos).norm() <= problem.goal.radius + 1e-9,
+        "{what}: path ends {:.2} m from the goal",
+        (last - problem.goal.pos).norm()
+    );
+}
+
+/// The raw path is made of bicycle arcs: consecutive nodes keep the turning radius.
+fn assert_turning_radius(problem: &Problem, sol: &Solution, what: &str) {
+    let kmax = problem.vehicle.max_steer.tan() / problem.vehicle.wheelbase;
+    for w in sol.dense_path.windows(2) {
+        let d = ((w[1].x - w[0].x).powi(2) + (w[1].y - w[0].y).powi(2)).sqrt();
+        if d < 0.02 {
+            continue;
+        }
+        let dpsi = crate::vehicle::wrap_angle(w[1].heading - w[0].heading).abs();
+        assert!(
+            dpsi <= kmax * d * 1.001 + JOIN_HEADING_TOL * 1.001,
+            "{what}: heading change {dpsi} over {d} m"
+        );
+    }
+    if let Some(r) = &sol.reference {
+        let kmax_smooth = r.points().iter().map(|p| p.curvature.abs()).fold(0.0, f64::max);
+        assert!(kmax_smooth.is_finite(), "{what}: non-finite curvature");
+    }
+}
+
+#[test]
+fn every_planner_solves_every_world_and_paths_are_valid() {
+    for w in worlds() {
+        let problem = Problem::at_start(&w);
+        for kind in PlannerKind::ALL {
+            let mut solved = 0;
+            let runs = 5;
+            for seed in 0..runs {
+                let sol = plan(kind, &problem, seed);
+                assert!(sol.stats.iterations <= problem.config.max_iterations);
+                if sol.status == PlanStatus::Solved {
+                    solved += 1;
+                    let what = format!("{} {} seed {seed}", w.name, kind.name());
+                    assert_valid(&problem, &sol, &what);
+                    assert_turning_radius(&problem, &sol, &what);
+                }
+            }
+            let min = if kind == PlannerKind::Prrtc { runs } else { 3 };
+            assert!(
+                solved >= min,
+                "{} {}: solved {solved}/{runs}",
+                w.name,
+                kind.name()
+            );
+        }
+    }
+}
+
+#[test]
+fn same_seed_gives_identical_trees_and_path() {
+    let w = World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/one_lane_left_turn.ron")).unwrap();
+    let problem = Problem::at_start(&w);
+    for kind in PlannerKind::ALL {
+        let a = plan(kind, &problem, 7);
+        let b = plan(kind, &problem, 7);
+        assert_eq!(a.status, b.status);
+        assert_eq!(a.stats.iterations, b.stats.iterations);
+        assert_eq!(a.raw_path, b.raw_path);
+        assert_eq!(a.smoothed, b.smoothed);
+        let ea: Vec<_> = a.trees.iter().map(|t| t.edges.clone()).collect();
+        let eb: Vec<_> = b.trees.iter().map(|t| t.edges.clone()).collect();
+        assert_eq!(ea, eb, "{}", kind.name());
+    }
+}
+
+const WALLED: &str = r#"(
+    bounds: (min: (0.0, 0.0), max: (60.0, 10.0)),
+    roads: [Rect(min: (0.0, 0.0), max: (60.0, 10.0))],
+    start: (x: 5.0, y: 5.0, heading: 0.0),
+    destination: (x: 50.0, y: 5.0),
+    obstacles: [
+        (name: "wall", kind: Block([(-0.5, -6.0), (0.5, -6.0), (0.5, 6.0), (-0.5, 6.0)]), pose: (x: 30.0, y: 5.0)),
+    ],
+    planner: (max_iterations: 1500),
+)"#;
+
+#[test]
+fn unreachable_destination_returns_no_path_within_budget() {
+    let w = World::from_ron_str(WALLED).unwrap();
+    let problem = Problem::at_start(&w);
+    for kind in PlannerKind::ALL {
+        let sol = plan(kind, &problem, 1);
+        assert_eq!(sol.status, PlanStatus::NoPath, "{}", kind.name());
+        assert!(sol.stats.iterations <= 1500, "{}: {}", kind.name(), sol.stats.iterations);
+    }
+}
+
+#[test]
+fn invalid_start_and_goal_are_reported() {
+    let w = World::from_ron_str(WALLED).unwrap();
+    let mut problem = Problem::at_start(&w);
+    problem.start.x = 30.0; // inside the wall
+    assert_eq!(plan(PlannerKind::Prrtc, &problem, 0).status, PlanStatus::InvalidStart);
+    let mut problem = Problem::at_start(&w);
+    problem.goal.pos = crate::geometry::P::new(30.0, 5.0);
+    assert_eq!(plan(PlannerKind::Rrt, &problem, 0).status, PlanStatus::InvalidGoal);
+}
+
+#[test]
+fn prrtc_goes_around_the_hindering_obstacle() {
+    let w = World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/one_lane_left_turn.ron")).unwrap();
+    let problem = Problem::at_start(&w);
+    let sol = plan(PlannerKind::Prrtc, &problem, 3);
+    assert_eq!(sol.status, PlanStatus::Solved);
+    assert_eq!(sol.trace.hindering, vec!["stopped_car".to_string()]);
+    assert!(!sol.trace.points_of_interest.is_empty());
+    // points of interest are more than half the ego width apart
+    let pois = &sol.trace.points_of_interest;
+    for i in 0..pois.len() {
+        for j in 0..i {
+            assert!((pois[i] - pois[j]).norm() > problem.vehicle.width / 2.0);
+        }
+    }
+    assert!(sol.trace.intermediate_goals.len() >= 2 * pois.len() - 2);
+    assert_eq!(sol.trace.chosen_goals.len(), 1);
+    // the initial obstacle-free path really hits the car
+    let all = Checker::all(&problem);
+    let initial = polyline_states(&sol.trace.initial_path, 1.0, 0.05);
+    assert!(initial.iter().any(|s| !all.valid(s)));
+}

@@ -1,0 +1,292 @@
+//! Kinodynamic search trees grown with the kinematic bicycle model.
+//!
+//! Each node stores its state (x, y, ψ, v) and the control that reached it from its parent
+//! (steering δ, signed speed v, duration δT). Extension from the nearest node toward a sample
+//! tries `steer_samples` steering angles spread evenly over [−δ_max, δ_max], integrates
+//! ẋ = f(x, u) exactly for δT at the tree speed, and keeps the valid candidate whose end is
+//! closest (Euclidean, position only) to the sample. A *reversed* tree (grown from the
+//! destination) drives backwards (v < 0), so that its branches read from leaf to root are
+//! forward-driving paths.
+//!
+//! Nearest-neighbour queries use a kiddo kd-tree on node positions. A node from which
+//! [`MAX_TRAPS`] extensions failed leaves the index (deviation from plain RRT, which keeps
+//! retrying it): with the paper's strong goal bias almost every sample lies at the goal, and
+//! the node nearest to it may sit in a dead end against a curb.
+
+use kiddo::{MutableKdTree, SquaredEuclidean};
+
+use super::problem::Target;
+use super::validity::Checker;
+use crate::geometry::P;
+use crate::vehicle::State;
+
+/// One tree node.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Node {
+    /// State at the node.
+    pub state: State,
+    /// Parent index (`None` for the root).
+    pub parent: Option<usize>,
+    /// Steering angle used from the parent [rad].
+    pub steer: f64,
+}
+
+/// Failed extensions after which a node is no longer offered as a nearest neighbour.
+pub const MAX_TRAPS: u8 = 3;
+
+/// Result of one extension attempt.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Extend {
+    /// No valid motion toward the sample.
+    Trapped,
+    /// A node was added.
+    Advanced(usize),
+    /// A node was added and it satisfies the target.
+    Reached(usize),
+}
+
+/// Steering parameters of the extension step.
+#[derive(Debug, Clone)]
+pub struct Steering {
+    /// Candidate steering angles [rad].
+    pub steers: Vec<f64>,
+    /// Tree speed [m/s].
+    pub speed: f64,
+    /// Integration time δT [s].
+    pub dt: f64,
+}
+
+impl Steering {
+    /// From the problem's planner config and vehicle.
+    pub fn from_problem(p: &super::Problem) -> Self {
+        let n = p.config.steer_samples.max(1);
+        let dmax = p.vehicle.max_steer;
+        let steers = if n == 1 {
+            vec![0.0]
+        } else {
+            (0..n)
+                .map(|k| -dmax + 2.0 * dmax * k as f64 / (n - 1) as f64)
+                .collect()
+        };
+        Steering {
+            steers,
+            speed: p.config.tree_speed.unwrap_or(p.vehicle.max_speed),
+            dt: p.config.step_time,
+        }
+    }
+}
+
+/// A search tree.
+pub struct Tree {
+    nodes: Vec<Node>,
+    kd: MutableKdTree<f64, 2>,
+    /// kd-tree coordinates of each node and how often extension from it was trapped.
+    keys: Vec<([f64; 2], u8)>,
+    /// Nodes still in the kd-tree.
+    live: usize,
+    /// Grown backwards from the destination.
+    pub reversed: bool,
+}
+
+impl Tree {
+    /// A tree with one root node.
+    pub fn new(root: State, reversed: bool) -> Self {
+        let mut t = Tree {
+            nodes: Vec::new(),
+            kd: MutableKdTree::default(),
+            keys: Vec::new(),
+            live: 0,
+            reversed,
+        };
+        t.push(Node {
+            state: root,
+            parent: None,
+            steer: 0.0,
+        });
+        t
+    }
+
+    fn push(&mut self, n: Node) -> usize {
+        let id = self.nodes.len();
+        self.nodes.push(n);
+        // kiddo refuses more than a bucket of points sharing a coordinate on a split axis;
+        // nudge such points by a negligible amount (the node keeps its exact state).
+        let mut p = [n.state.x, n.state.y];
+        let mut added = false;
+        for k in 0..64 {
+            if self.kd.add(&p, id as u32).is_ok() {
+                added = true;
+                break;
+            }
+            let eps = 1e-9 * (1.0 + p[0].abs().max(p[1].abs())) * (k + 1) as f64;
+            p = [n.state.x + eps, n.state.y - eps];
+        }
+        self.keys.push((p, if added { 0 } else { u8::MAX }));
+        if added {
+            self.live += 1;
+        }
+        id
+    }
+
+    /// Records a failed extension from node `i`; after [`MAX_TRAPS`] failures the node
+    /// leaves the nearest-neighbour index (the root never does), so that a goal-biased tree
+    /// backs out of dead ends instead of retrying the same node forever.
+    fn trapped(&mut self, i: usize) {
+        let (p, count) = &mut self.keys[i];
+        if *count == u8::MAX {
+            return;
+        }
+        *count += 1;
+        if *count >= MAX_TRAPS && i != 0 && self.live > 1 {
+            let p = *p;
+            *count = u8::MAX;
+            self.kd.remove(&p, i as u32);
+            self.live -= 1;
+        }
+    }
+
+    /// All nodes.
+    pub fn nodes(&self) -> &[Node] {
+        &self.nodes
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Always false: a tree has at least its root.
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// Index of the node nearest to `p`.
+    pub fn nearest(&self, p: P) -> usize {
+        let nn = self
+            .kd
+            .query(&[p.x, p.y])
+            .nearest_one::<SquaredEuclidean<f64>>()
+            .execute();
+        (nn.item as usize).min(self.nodes.len() - 1)
+    }
+
+    /// Edges (parent position, child position) for pictures.
+    pub fn edges(&self) -> Vec<(P, P)> {
+        self.nodes
+            .iter()
+            .filter_map(|n| {
+                n.parent.map(|p| {
+                    let a = self.nodes[p].state;
+                    (P::new(a.x, a.y), P::new(n.state.x, n.state.y))
+                })
+            })
+            .collect()
+    }
+
+    /// Node indices from the root to `i`.
+    pub fn branch(&self, i: usize) -> Vec<usize> {
+        let mut out = vec![i];
+        let mut c = i;
+        while let Some(p) = self.nodes[c].parent {
+            out.push(p);
+            c = p;
+        }
+        out.reverse();
+        out
+    }
+
+    /// The forward-driving path through the branch ending at node `i`, as (node states,
+    /// dense states for checking). For a normal tree it runs root → i; for a reversed tree
+    /// i → root.
+    pub fn path(&self, i: usize, checker: &Checker, steering: &Steering) -> (Vec<State>, Vec<State>) {
+        let mut br = self.branch(i);
+        let mut nodes = Vec::with_capacity(br.len());
+        let mut dense = Vec::new();
+        if !self.reversed {
+            let root = self.nodes[br[0]].state;
+            nodes.push(root);
+            dense.push(root);
+            for w in br.windows(2) {
+                let (a, b) = (self.nodes[w[0]], self.nodes[w[1]]);
+                dense.extend(checker.arc_states(&a.state, steering.speed, b.steer, steering.dt));
+                nodes.push(b.state);
+            }
+        } else {
+            br.reverse(); // i → root
+            let first = self.nodes[br[0]].state;
+            nodes.push(first);
+            dense.push(first);
+            for w in br.windows(2) {
+                // child w[0] was reached from parent w[1] driving backwards; driving forwards
+                // from the child with the same steering returns to the parent.
+                let (c, p) = (self.nodes[w[0]], self.nodes[w[1]]);
+                dense.extend(checker.arc_states(&c.state, steering.speed, c.steer, steering.dt));
+                nodes.push(p.state);
+            }
+        }
+        for s in nodes.iter_mut().chain(dense.iter_mut()) {
+            s.speed = steering.speed;
+        }
+        (nodes, dense)
+    }
+
+    /// Extends toward `sample` from the nearest node; see the module docs.
+    pub fn extend(
+        &mut self,
+        sample: P,
+        checker: &Checker,
+        steering: &Steering,
+        target: &Target,
+    ) -> Extend {
+        let near = self.nearest(sample);
+        self.extend_from(near, sample, checker, steering, target)
+    }
+
+    /// Extends from node `near` toward `sample`.
+    pub fn extend_from(
+        &mut self,
+        near: usize,
+        sample: P,
+        checker: &Checker,
+        steering: &Steering,
+        target: &Target,
+    ) -> Extend {
+        let from = self.nodes[near].state;
+        let v = if self.reversed {
+            -steering.speed
+        } else {
+            steering.speed
+        };
+        let l = checker_wheelbase(checker);
+        let mut cands: Vec<(f64, f64, State)> = steering
+            .steers
+            .iter()
+            .map(|&d| {
+                let e = crate::vehicle::bicycle_step(&from, v, d, l, steering.dt);
+                let dist = (P::new(e.x, e.y) - sample).norm_squared();
+                (dist, d, e)
+            })
+            .collect();
+        cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (_, d, e) in cands {
+            if checker.arc_valid(&from, v, d, steering.dt) {
+                let id = self.push(Node {
+                    state: e,
+                    parent: Some(near),
+                    steer: d,
+                });
+                return if target.contains(&e) {
+                    Extend::Reached(id)
+                } else {
+                    Extend::Advanced(id)
+                };
+            }
+        }
+        self.trapped(near);
+        Extend::Trapped
+    }
+}
+
+fn checker_wheelbase(c: &Checker) -> f64 {
+    c.vehicle().wheelbase
+}

@@ -1,0 +1,129 @@
+//! Planner comparison: the paper's iteration table, over seeds 0..N−1 on one world.
+
+use serde::Serialize;
+
+use crate::planning::{self, PlanStatus, Problem};
+use crate::world::{PlannerKind, World};
+
+/// One planner's row of the comparison table.
+#[derive(Debug, Clone, Serialize)]
+pub struct CompareRow {
+    /// Planner name.
+    pub planner: String,
+    /// Fraction of runs that returned `Solved`.
+    pub success_rate: f64,
+    /// Mean sampling iterations over the solved runs (the paper's "average iterations").
+    pub mean_iterations: f64,
+    /// Median sampling iterations over the solved runs.
+    pub median_iterations: f64,
+    /// Mean sampling iterations over all runs, failed ones included (at their budget use).
+    pub mean_iterations_all: f64,
+    /// Median planning wall time over all runs [ms].
+    pub median_planning_time_ms: f64,
+    /// Mean smoothed path length over the solved runs [m].
+    pub mean_path_length_m: f64,
+}
+
+/// The whole table.
+#[derive(Debug, Clone, Serialize)]
+pub struct Comparison {
+    /// World name.
+    pub world: String,
+    /// Runs per planner.
+    pub runs: usize,
+    /// One row per planner.
+    pub planners: Vec<CompareRow>,
+}
+
+/// Median of a list (0 when empty).
+pub fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+fn mean(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        0.0
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
+}
+
+/// Plans `runs` times (seeds 0..runs) with each planner in the world as sensed from the
+/// start, single-threaded so that planning times are comparable.
+pub fn compare(world: &World, problem: &Problem, kinds: &[PlannerKind], runs: usize) -> Comparison {
+    let planners = kinds
+        .iter()
+        .map(|&k| {
+            let mut iters_ok = Vec::new();
+            let mut iters_all = Vec::new();
+            let mut times = Vec::new();
+            let mut lengths = Vec::new();
+            let mut ok = 0usize;
+            for seed in 0..runs as u64 {
+                let sol = planning::plan(k, problem, seed);
+                times.push(sol.stats.wall_time_s * 1000.0);
+                iters_all.push(sol.stats.iterations as f64);
+                if sol.status == PlanStatus::Solved {
+                    ok += 1;
+                    iters_ok.push(sol.stats.iterations as f64);
+                    lengths.push(sol.path_length());
+                }
+            }
+            CompareRow {
+                planner: k.name().into(),
+                success_rate: if runs == 0 { 0.0 } else { ok as f64 / runs as f64 },
+                mean_iterations: mean(&iters_ok),
+                median_iterations: median(&mut iters_ok.clone()),
+                mean_iterations_all: mean(&iters_all),
+                median_planning_time_ms: median(&mut times),
+                mean_path_length_m: mean(&lengths),
+            }
+        })
+        .collect();
+    Comparison {
+        world: world.name.clone(),
+        runs,
+        planners,
+    }
+}
+
+impl Comparison {
+    /// A plain-text table.
+    pub fn table(&self) -> String {
+        let mut s = format!(
+            "world {} — {} runs per planner (seeds 0..{})\n{:<12} {:>8} {:>10} {:>10} {:>10} {:>10} {:>10}\n",
+            self.world,
+            self.runs,
+            self.runs,
+            "planner",
+            "success",
+            "mean_it",
+            "median_it",
+            "mean_all",
+            "med_ms",
+            "length_m"
+        );
+        for r in &self.planners {
+            s.push_str(&format!(
+                "{:<12} {:>7.0}% {:>10.1} {:>10.1} {:>10.1} {:>10.3} {:>10.2}\n",
+                r.planner,
+                r.success_rate * 100.0,
+                r.mean_iterations,
+                r.median_iterations,
+                r.mean_iterations_all,
+                r.median_planning_time_ms,
+                r.mean_path_length_m
+            ));
+        }
+        s
+    }
+}
