@@ -9,6 +9,7 @@
 #![warn(missing_docs)]
 
 pub mod geometry;
+pub mod path;
 pub mod planning;
 pub mod render;
 pub mod sim;

@@ -1,1 +1,233 @@
-//! tracking (in progress).
+//! Path tracking: Stanley steering ([`stanley`]) and MPC speed control ([`mpc`]) combined in
+//! a [`Tracker`].
+//!
+//! The tracker knows nothing of the physics engine: it takes a rear-axle [`State`] and a
+//! [`ReferencePath`] and returns a steering angle [rad] and a speed command [m/s] per tick.
+//! See `docs/tracking.md` for the control laws and the QP.
+
+pub mod mpc;
+pub mod stanley;
+
+pub use mpc::{FallbackReason, Mpc, MpcOutput, MpcStatus};
+pub use stanley::{Stanley, StanleyOutput};
+
+use std::time::Instant;
+
+use crate::geometry::P;
+use crate::path::ReferencePath;
+use crate::vehicle::{State, VehicleParams};
+use crate::world::schema::TrackerConfig;
+
+/// Errors building a tracker.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrackingError {
+    /// A Stanley gain or the vehicle geometry is out of range.
+    #[error(
+        "invalid Stanley parameters: k = {k} (>= 0), k_soft = {k_soft} (> 0), \
+         wheelbase = {wheelbase} (> 0), max_steer = {max_steer} (> 0)"
+    )]
+    InvalidStanley {
+        /// Cross-track gain [1/s].
+        k: f64,
+        /// Softening speed [m/s].
+        k_soft: f64,
+        /// Wheelbase [m].
+        wheelbase: f64,
+        /// Steering limit [rad].
+        max_steer: f64,
+    },
+    /// An MPC parameter is out of range.
+    #[error("invalid MPC parameter {name} = {value}: must be {expected}")]
+    InvalidMpc {
+        /// Parameter name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The accepted range.
+        expected: &'static str,
+    },
+    /// clarabel rejected the solver settings.
+    #[error("clarabel rejected the MPC solver settings")]
+    SolverSettings,
+}
+
+/// One tracker tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackerOutput {
+    /// Steering command δ, positive = left, within ±max_steer [rad].
+    pub steer: f64,
+    /// Speed command [m/s].
+    pub speed: f64,
+    /// Signed cross-track error of the front axle, positive = left of the path [m].
+    pub cross_track: f64,
+    /// Heading error at the front-axle projection, wrap(path − vehicle) [rad].
+    pub heading_error: f64,
+    /// Progress: arclength of the rear-axle projection [m].
+    pub progress_s: f64,
+    /// Whether the MPC solved or fell back to braking.
+    pub mpc_status: MpcStatus,
+    /// Wall time of the MPC tick [s].
+    pub mpc_solve_time_s: f64,
+}
+
+/// Stanley + MPC tracker keeping projection hints between ticks.
+#[derive(Debug)]
+pub struct Tracker {
+    stanley: Stanley,
+    mpc: Mpc,
+    max_decel: f64,
+    dt: f64,
+    path: Option<ReferencePath>,
+    rear_hint: Option<usize>,
+    front_hint: Option<usize>,
+    progress_s: f64,
+}
+
+impl Tracker {
+    /// A tracker with tick length `dt` [s] and no path yet.
+    pub fn new(
+        cfg: &TrackerConfig,
+        vehicle: &VehicleParams,
+        dt: f64,
+    ) -> Result<Self, TrackingError> {
+        Ok(Self {
+            stanley: Stanley::new(cfg, vehicle)?,
+            mpc: Mpc::new(cfg, vehicle, dt)?,
+            max_decel: vehicle.max_decel,
+            dt,
+            path: None,
+            rear_hint: None,
+            front_hint: None,
+            progress_s: 0.0,
+        })
+    }
+
+    /// Replaces the reference path; projection hints and progress are reset.
+    pub fn set_path(&mut self, path: ReferencePath) {
+        self.path = Some(path);
+        self.rear_hint = None;
+        self.front_hint = None;
+        self.progress_s = 0.0;
+    }
+
+    /// The current reference path.
+    pub fn path(&self) -> Option<&ReferencePath> {
+        self.path.as_ref()
+    }
+
+    /// The MPC (for its failure count and horizons).
+    pub fn mpc(&self) -> &Mpc {
+        &self.mpc
+    }
+
+    /// Arclength left from the last projected progress to the path end [m]; 0 without a
+    /// path.
+    pub fn remaining(&self) -> f64 {
+        self.path
+            .as_ref()
+            .map_or(0.0, |p| (p.length() - self.progress_s).max(0.0))
+    }
+
+    /// One tick for the rear-axle `state`. With `stop_at_end` the MPC stops the rear axle
+    /// at the path end; otherwise the path is treated as continuing (no stop constraint).
+    /// Without a path: zero steering and the brake fallback.
+    pub fn command(&mut self, state: &State, stop_at_end: bool) -> TrackerOutput {
+        let Some(path) = self.path.as_ref() else {
+            let t0 = Instant::now();
+            let v = if state.speed.is_finite() {
+                state.speed.max(0.0)
+            } else {
+                0.0
+            };
+            return TrackerOutput {
+                steer: 0.0,
+                speed: (v - self.max_decel * self.dt).max(0.0),
+                cross_track: 0.0,
+                heading_error: 0.0,
+                progress_s: 0.0,
+                mpc_status: MpcStatus::Fallback(FallbackReason::NoPath),
+                mpc_solve_time_s: t0.elapsed().as_secs_f64(),
+            };
+        };
+        let rear = path.project(P::new(state.x, state.y), self.rear_hint);
+        self.rear_hint = Some(rear.index);
+        self.progress_s = rear.s;
+        let st = self.stanley.steer_hinted(path, state, self.front_hint);
+        self.front_hint = Some(st.index);
+        let s_stop = if stop_at_end {
+            path.length()
+        } else {
+            f64::INFINITY
+        };
+        let out = self.mpc.solve(path, rear.s, state.speed, s_stop);
+        TrackerOutput {
+            steer: st.steer,
+            speed: out.speed_cmd,
+            cross_track: st.cross_track,
+            heading_error: st.heading_error,
+            progress_s: rear.s,
+            mpc_status: out.status,
+            mpc_solve_time_s: out.solve_time_s,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::bicycle_step;
+
+    #[test]
+    fn tracks_an_s_curve_and_stops_at_the_end() {
+        let veh = VehicleParams::default();
+        let mut tr = Tracker::new(&TrackerConfig::default(), &veh, 0.1).unwrap();
+        let pts: Vec<P> = (0..=400)
+            .map(|i| {
+                let x = i as f64 * 0.1;
+                P::new(x, 2.0 * (x * 0.2).sin())
+            })
+            .collect();
+        let path = ReferencePath::from_points(&pts).unwrap().resample(0.1);
+        let end = *path.points().last().unwrap();
+        let len = path.length();
+        tr.set_path(path);
+        assert!((tr.remaining() - len).abs() < 1e-9);
+        let mut s = State {
+            x: 0.0,
+            y: 0.5,
+            heading: 0.3,
+            speed: 0.0,
+        };
+        let mut max_e: f64 = 0.0;
+        for t in 0..400 {
+            let out = tr.command(&s, true);
+            assert!(out.mpc_status.is_solved(), "{:?}", out.mpc_status);
+            if t > 40 {
+                max_e = max_e.max(out.cross_track.abs());
+            }
+            s = bicycle_step(&s, out.speed, out.steer, veh.wheelbase, 0.1);
+        }
+        assert!(max_e < 0.3, "max |e| after settling {max_e}");
+        let d = ((s.x - end.x).powi(2) + (s.y - end.y).powi(2)).sqrt();
+        assert!(d < 0.3, "stopped {d} m from the end");
+        assert!(s.speed.abs() < 1e-3);
+        assert!(tr.remaining() < 0.3);
+        assert_eq!(tr.mpc().failures(), 0);
+    }
+
+    #[test]
+    fn no_path_brakes() {
+        let veh = VehicleParams::default();
+        let mut tr = Tracker::new(&TrackerConfig::default(), &veh, 0.1).unwrap();
+        let out = tr.command(
+            &State {
+                speed: 3.0,
+                ..State::default()
+            },
+            true,
+        );
+        assert_eq!(out.mpc_status, MpcStatus::Fallback(FallbackReason::NoPath));
+        assert!((out.speed - 2.6).abs() < 1e-12);
+        assert_eq!(tr.remaining(), 0.0);
+    }
+}

@@ -1,0 +1,672 @@
+//! MPC longitudinal (speed) controller: a convex QP in the horizon speeds, solved with
+//! clarabel every tick. See `docs/tracking.md` for the formulation.
+//!
+//! Model: along-path progress s_{k+1} = s_k + v_k·dt for k = 0..N−1, with the free speeds
+//! u_0..u_{M−1} (control horizon M) and v_k = u_{min(k, M−1)} (held after the control
+//! horizon). Reference progress s_ref,k = s_0 + min(v_max·dt·k, max(s_stop − s_0, 0)).
+//! Curvature K_k = max |κ| at s_ref,k and s_ref,k+1 (the reference's step interval).
+//!
+//! Objective (J, minimised):
+//! w1·Σ_{k=1..N}(s_k − s_ref,k)² + w2·Σ_{k<N}K_k·v_k² + w3·Σ_{k<N}(v_k − v_max)²
+//! + w_smooth·Σ_{i<M}(u_i − u_{i−1})² + ρ1·σ + ρ2·σ², with u_{−1} the current speed.
+//!
+//! Constraints: 0 ≤ u_i ≤ v_max; −d_max·dt ≤ u_i − u_{i−1} ≤ a_max·dt; s_k ≤ s_stop + σ for
+//! k = 1..N; σ ≥ 0. The slack σ has an exact (linear) penalty ρ1 chosen above the largest
+//! possible multiplier, so it is zero whenever stopping in time is possible, and the QP is
+//! feasible for every finite input.
+
+use std::time::Instant;
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT,
+    SolverStatus, SupportedConeT,
+};
+
+use crate::path::ReferencePath;
+use crate::vehicle::VehicleParams;
+use crate::world::schema::TrackerConfig;
+
+use super::TrackingError;
+
+/// Iteration limit of one QP solve.
+pub const MAX_ITER: u32 = 100;
+/// Wall-time limit of one QP solve [s].
+pub const TIME_LIMIT_S: f64 = 0.05;
+/// Quadratic penalty ρ2 on the stop-constraint slack [1/m²].
+pub const SLACK_QUADRATIC: f64 = 100.0;
+
+/// Why the MPC fell back to braking.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FallbackReason {
+    /// A non-finite current progress, speed or stop point (NaN / ±∞ where not allowed).
+    NonFiniteInput,
+    /// No reference path was set (reported by the tracker).
+    NoPath,
+    /// The solver could not be set up (bad problem data or settings).
+    Setup,
+    /// The solver finished with a status other than `Solved`.
+    Solver(SolverStatus),
+    /// The solver reported `Solved` but the solution contained non-finite values.
+    NonFiniteSolution,
+}
+
+impl std::fmt::Display for FallbackReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FallbackReason::NonFiniteInput => write!(f, "non-finite input"),
+            FallbackReason::NoPath => write!(f, "no reference path"),
+            FallbackReason::Setup => write!(f, "solver setup failed"),
+            FallbackReason::Solver(s) => write!(f, "solver status {s:?}"),
+            FallbackReason::NonFiniteSolution => write!(f, "non-finite solution"),
+        }
+    }
+}
+
+/// Outcome of one MPC tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MpcStatus {
+    /// The QP was solved; the command is its first speed.
+    Solved,
+    /// The QP was not solved; the command is the brake fallback max(0, v − d_max·dt).
+    Fallback(FallbackReason),
+}
+
+impl MpcStatus {
+    /// Whether the QP was solved.
+    pub fn is_solved(&self) -> bool {
+        matches!(self, MpcStatus::Solved)
+    }
+}
+
+/// One MPC solution.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MpcOutput {
+    /// Speed command for this tick, v_0 [m/s].
+    pub speed_cmd: f64,
+    /// Planned speeds v_0..v_{N−1} over the whole prediction horizon (held after the control
+    /// horizon) [m/s]; the braking profile on fallback.
+    pub speeds: Vec<f64>,
+    /// Solved or why not.
+    pub status: MpcStatus,
+    /// Wall time of the tick including the QP update [s].
+    pub solve_time_s: f64,
+    /// Stop-constraint slack σ of the solution (0 when stopping in time is possible) [m].
+    pub stop_slack: f64,
+    /// Interior-point iterations of the solve (0 when no solve ran).
+    pub iterations: u32,
+}
+
+/// The MPC speed controller. Holds the QP structure and a clarabel solver reused between
+/// ticks (P values, q and b are updated in place; the constraint matrix A never changes).
+pub struct Mpc {
+    n: usize,
+    m: usize,
+    dt: f64,
+    v_max: f64,
+    a_max: f64,
+    d_max: f64,
+    w1: f64,
+    w2: f64,
+    w3: f64,
+    w_smooth: f64,
+    /// c[k][i]: how many of the steps j < k+1 use u_i, i.e. s_{k+1} = s_0 + dt·Σ_i c[k][i]·u_i.
+    c: Vec<Vec<f64>>,
+    /// Number of prediction steps using u_i.
+    count: Vec<f64>,
+    /// Constant part of P's upper triangle in CSC order.
+    p_base: Vec<f64>,
+    a: CscMatrix<f64>,
+    cones: Vec<SupportedConeT<f64>>,
+    settings: DefaultSettings<f64>,
+    solver: Option<DefaultSolver<f64>>,
+    failures: u64,
+    solves: u64,
+}
+
+impl std::fmt::Debug for Mpc {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Mpc")
+            .field("horizon", &self.n)
+            .field("control_horizon", &self.m)
+            .field("dt", &self.dt)
+            .field("v_max", &self.v_max)
+            .field("failures", &self.failures)
+            .field("solves", &self.solves)
+            .finish_non_exhaustive()
+    }
+}
+
+/// CSC position of the upper-triangle entry (i, j), i ≤ j, of the M×M speed block.
+fn up(i: usize, j: usize) -> usize {
+    j * (j + 1) / 2 + i
+}
+
+fn check(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), TrackingError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(TrackingError::InvalidMpc {
+            name,
+            value,
+            expected,
+        })
+    }
+}
+
+impl Mpc {
+    /// Builds the controller for tick length `dt` [s].
+    ///
+    /// Errors on a horizon of 0, a control horizon outside 1..=horizon, a non-positive dt,
+    /// speed or acceleration limit, or a negative or non-finite weight.
+    pub fn new(
+        cfg: &TrackerConfig,
+        vehicle: &VehicleParams,
+        dt: f64,
+    ) -> Result<Self, TrackingError> {
+        let n = cfg.horizon;
+        let m = cfg.control_horizon;
+        check("horizon", n as f64, (1..=1000).contains(&n), "in 1..=1000")?;
+        check(
+            "control_horizon",
+            m as f64,
+            m >= 1 && m <= n,
+            "in 1..=horizon",
+        )?;
+        check("dt", dt, dt > 0.0, "> 0 s")?;
+        check(
+            "max_speed",
+            vehicle.max_speed,
+            vehicle.max_speed > 0.0,
+            "> 0 m/s",
+        )?;
+        check(
+            "max_accel",
+            vehicle.max_accel,
+            vehicle.max_accel > 0.0,
+            "> 0 m/s²",
+        )?;
+        check(
+            "max_decel",
+            vehicle.max_decel,
+            vehicle.max_decel > 0.0,
+            "> 0 m/s²",
+        )?;
+        check("w_position", cfg.w_position, cfg.w_position >= 0.0, ">= 0")?;
+        check(
+            "w_curvature",
+            cfg.w_curvature,
+            cfg.w_curvature >= 0.0,
+            ">= 0",
+        )?;
+        check("w_speed", cfg.w_speed, cfg.w_speed >= 0.0, ">= 0")?;
+        check("w_smooth", cfg.w_smooth, cfg.w_smooth >= 0.0, ">= 0")?;
+
+        let mi = |k: usize| k.min(m - 1);
+        // c[k][i] for predicted positions s_{k+1}, k = 0..N−1
+        let mut c = vec![vec![0.0; m]; n];
+        let mut acc = vec![0.0; m];
+        for (k, row) in c.iter_mut().enumerate() {
+            acc[mi(k)] += 1.0;
+            row.copy_from_slice(&acc);
+        }
+        let count = acc;
+
+        let (w1, w3, ws) = (cfg.w_position, cfg.w_speed, cfg.w_smooth);
+        let mut p_base = vec![0.0; m * (m + 1) / 2 + 1];
+        for j in 0..m {
+            for i in 0..=j {
+                let ctc: f64 = c.iter().map(|r| r[i] * r[j]).sum();
+                let mut v = 2.0 * w1 * dt * dt * ctc;
+                if i == j {
+                    v += 2.0 * w3 * count[i];
+                    // DᵀD of the difference operator with u_{−1} fixed: 2 on the diagonal
+                    // except 1 on the last
+                    v += 2.0 * ws * if i + 1 < m { 2.0 } else { 1.0 };
+                } else if i + 1 == j {
+                    v -= 2.0 * ws;
+                }
+                p_base[up(i, j)] = v;
+            }
+        }
+        p_base[m * (m + 1) / 2] = 2.0 * SLACK_QUADRATIC;
+
+        // A: rows as documented in the module header
+        let rows = 4 * m + n + 1;
+        let (mut ii, mut jj, mut vv) = (Vec::new(), Vec::new(), Vec::new());
+        let mut push = |r: usize, col: usize, v: f64| {
+            ii.push(r);
+            jj.push(col);
+            vv.push(v);
+        };
+        for i in 0..m {
+            push(i, i, 1.0);
+            push(m + i, i, -1.0);
+            push(2 * m + i, i, 1.0);
+            push(3 * m + i, i, -1.0);
+            if i > 0 {
+                push(2 * m + i, i - 1, -1.0);
+                push(3 * m + i, i - 1, 1.0);
+            }
+        }
+        for (k, row) in c.iter().enumerate() {
+            for (i, &ci) in row.iter().enumerate() {
+                if ci != 0.0 {
+                    push(4 * m + k, i, dt * ci);
+                }
+            }
+            push(4 * m + k, m, -1.0);
+        }
+        push(4 * m + n, m, -1.0);
+        let a = CscMatrix::new_from_triplets(rows, m + 1, ii, jj, vv);
+        let cones = vec![NonnegativeConeT(rows)];
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .presolve_enable(false)
+            .max_iter(MAX_ITER)
+            .time_limit(TIME_LIMIT_S)
+            .build()
+            .map_err(|_| TrackingError::SolverSettings)?;
+        Ok(Self {
+            n,
+            m,
+            dt,
+            v_max: vehicle.max_speed,
+            a_max: vehicle.max_accel,
+            d_max: vehicle.max_decel,
+            w1,
+            w2: cfg.w_curvature,
+            w3,
+            w_smooth: ws,
+            c,
+            count,
+            p_base,
+            a,
+            cones,
+            settings,
+            solver: None,
+            failures: 0,
+            solves: 0,
+        })
+    }
+
+    /// Prediction horizon N [ticks].
+    pub fn horizon(&self) -> usize {
+        self.n
+    }
+
+    /// Control horizon M [ticks].
+    pub fn control_horizon(&self) -> usize {
+        self.m
+    }
+
+    /// Tick length dt [s].
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Number of ticks that fell back to braking since construction.
+    pub fn failures(&self) -> u64 {
+        self.failures
+    }
+
+    /// Number of ticks (solved or not) since construction.
+    pub fn solves(&self) -> u64 {
+        self.solves
+    }
+
+    fn fallback(
+        &mut self,
+        v_now: f64,
+        reason: FallbackReason,
+        t0: Instant,
+        iterations: u32,
+    ) -> MpcOutput {
+        self.failures += 1;
+        let v = if v_now.is_finite() {
+            v_now.max(0.0)
+        } else {
+            0.0
+        };
+        let speeds: Vec<f64> = (0..self.n)
+            .map(|k| (v - self.d_max * self.dt * (k + 1) as f64).max(0.0))
+            .collect();
+        MpcOutput {
+            speed_cmd: speeds[0],
+            speeds,
+            status: MpcStatus::Fallback(reason),
+            solve_time_s: t0.elapsed().as_secs_f64(),
+            stop_slack: 0.0,
+            iterations,
+        }
+    }
+
+    /// One tick: plans speeds from progress `s_now` [m] and speed `v_now` [m/s] along `path`,
+    /// not passing `s_stop` [m] (`f64::INFINITY` for no stop). Never panics: anything other
+    /// than a `Solved` QP yields the brake fallback, counted in [`Self::failures`].
+    ///
+    /// A current speed outside [0, v_max] is clamped into it for the rate constraints (the
+    /// QP stays feasible; the command is still rate-limited relative to the clamped speed).
+    pub fn solve(
+        &mut self,
+        path: &ReferencePath,
+        s_now: f64,
+        v_now: f64,
+        s_stop: f64,
+    ) -> MpcOutput {
+        let t0 = Instant::now();
+        self.solves += 1;
+        if !s_now.is_finite()
+            || !v_now.is_finite()
+            || s_stop.is_nan()
+            || s_stop == f64::NEG_INFINITY
+        {
+            return self.fallback(v_now, FallbackReason::NonFiniteInput, t0, 0);
+        }
+        let (n, m, dt) = (self.n, self.m, self.dt);
+        let vmax = self.v_max;
+        let v_prev = v_now.clamp(0.0, vmax);
+        let gap = s_stop - s_now; // may be +∞
+        let cap = gap.max(0.0);
+        // reference offsets e_k = s_ref,k − s_0, k = 0..N
+        let e: Vec<f64> = (0..=n).map(|k| (vmax * dt * k as f64).min(cap)).collect();
+        // curvature weight per step, summed per free speed
+        let mut kw = vec![0.0; m];
+        for k in 0..n {
+            let ka = path.abs_curvature(s_now + e[k]);
+            let kb = path.abs_curvature(s_now + e[k + 1]);
+            kw[k.min(m - 1)] += ka.max(kb);
+        }
+        let mut pv = self.p_base.clone();
+        for (i, w) in kw.iter().enumerate() {
+            pv[up(i, i)] += 2.0 * self.w2 * w;
+        }
+        let mut q = vec![0.0; m + 1];
+        for (i, qi) in q.iter_mut().take(m).enumerate() {
+            let ce: f64 = self
+                .c
+                .iter()
+                .enumerate()
+                .map(|(k, r)| r[i] * e[k + 1])
+                .sum();
+            *qi = -2.0 * self.w1 * dt * ce - 2.0 * self.w3 * vmax * self.count[i];
+        }
+        q[0] -= 2.0 * self.w_smooth * v_prev;
+        // exact-penalty weight: above any multiplier of the stop rows
+        let grad_bound: f64 = q[..m].iter().map(|x| x.abs()).sum::<f64>()
+            + vmax * pv[..pv.len() - 1].iter().map(|x| x.abs()).sum::<f64>() * 2.0;
+        q[m] = 10.0 * (1.0 + grad_bound / dt);
+
+        let mut b = vec![0.0; 4 * m + n + 1];
+        for i in 0..m {
+            b[i] = vmax;
+            b[m + i] = 0.0;
+            b[2 * m + i] = self.a_max * dt;
+            b[3 * m + i] = self.d_max * dt;
+        }
+        b[2 * m] += v_prev;
+        b[3 * m] -= v_prev;
+        let reach = vmax * dt * n as f64 + 100.0; // never binding
+        for k in 0..n {
+            b[4 * m + k] = gap.min(reach);
+        }
+        b[4 * m + n] = 0.0;
+
+        if !(pv.iter().all(|x| x.is_finite())
+            && q.iter().all(|x| x.is_finite())
+            && b.iter().all(|x| x.is_finite()))
+        {
+            return self.fallback(v_now, FallbackReason::NonFiniteInput, t0, 0);
+        }
+
+        let updated = match self.solver.as_mut() {
+            Some(s) => s.update_P(&pv).is_ok() && s.update_q(&q).is_ok() && s.update_b(&b).is_ok(),
+            None => false,
+        };
+        if !updated {
+            let pm = self.p_matrix(pv);
+            match DefaultSolver::new(&pm, &q, &self.a, &b, &self.cones, self.settings.clone()) {
+                Ok(s) => self.solver = Some(s),
+                Err(_) => {
+                    self.solver = None;
+                    return self.fallback(v_now, FallbackReason::Setup, t0, 0);
+                }
+            }
+        }
+        let Some(solver) = self.solver.as_mut() else {
+            return self.fallback(v_now, FallbackReason::Setup, t0, 0);
+        };
+        solver.solve();
+        let status = solver.solution.status;
+        let iters = solver.solution.iterations;
+        if status != SolverStatus::Solved {
+            return self.fallback(v_now, FallbackReason::Solver(status), t0, iters);
+        }
+        let x = &solver.solution.x;
+        if x.len() != m + 1 || !x.iter().all(|v| v.is_finite()) {
+            return self.fallback(v_now, FallbackReason::NonFiniteSolution, t0, iters);
+        }
+        let u: Vec<f64> = x[..m].iter().map(|v| v.clamp(0.0, vmax)).collect();
+        let stop_slack = x[m].max(0.0);
+        let speeds: Vec<f64> = (0..n).map(|k| u[k.min(m - 1)]).collect();
+        MpcOutput {
+            speed_cmd: speeds[0],
+            speeds,
+            status: MpcStatus::Solved,
+            solve_time_s: t0.elapsed().as_secs_f64(),
+            stop_slack,
+            iterations: iters,
+        }
+    }
+
+    /// P (upper triangle, CSC) from its values in CSC order.
+    fn p_matrix(&self, nzval: Vec<f64>) -> CscMatrix<f64> {
+        let m = self.m;
+        let mut colptr = Vec::with_capacity(m + 2);
+        let mut rowval = Vec::with_capacity(nzval.len());
+        colptr.push(0);
+        for j in 0..m {
+            rowval.extend(0..=j);
+            colptr.push(rowval.len());
+        }
+        rowval.push(m);
+        colptr.push(rowval.len());
+        CscMatrix::new(m + 1, m + 1, colptr, rowval, nzval)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::P;
+
+    const TOL: f64 = 1e-6;
+
+    fn mpc() -> (Mpc, VehicleParams) {
+        let veh = VehicleParams::default();
+        (Mpc::new(&TrackerConfig::default(), &veh, 0.1).unwrap(), veh)
+    }
+
+    fn straight(len: f64) -> ReferencePath {
+        let n = (len / 0.5) as usize;
+        let pts: Vec<P> = (0..=n).map(|i| P::new(i as f64 * 0.5, 0.0)).collect();
+        ReferencePath::from_points(&pts).unwrap()
+    }
+
+    /// 30 m straight, then a left arc of radius `r` over 180°, then 30 m straight.
+    fn straight_arc(r: f64) -> ReferencePath {
+        let mut pts: Vec<P> = (0..=60).map(|i| P::new(i as f64 * 0.5, 0.0)).collect();
+        let steps = (std::f64::consts::PI * r / 0.2).ceil() as usize;
+        for i in 1..=steps {
+            let a = std::f64::consts::PI * i as f64 / steps as f64;
+            pts.push(P::new(30.0 + r * a.sin(), r - r * a.cos()));
+        }
+        for i in 1..=60 {
+            pts.push(P::new(30.0 - i as f64 * 0.5, 2.0 * r));
+        }
+        ReferencePath::from_points(&pts).unwrap()
+    }
+
+    fn check_horizon(out: &MpcOutput, v_now: f64, veh: &VehicleParams, dt: f64) {
+        let mut prev = v_now.clamp(0.0, veh.max_speed);
+        for &v in &out.speeds {
+            assert!((0.0..=veh.max_speed).contains(&v), "speed {v}");
+            let dv = v - prev;
+            assert!(dv <= veh.max_accel * dt + TOL, "accel step {dv}");
+            assert!(dv >= -veh.max_decel * dt - TOL, "decel step {dv}");
+            prev = v;
+        }
+    }
+
+    #[test]
+    fn accelerates_within_limits_to_vmax_and_reports_median_time() {
+        let (mut mpc, veh) = mpc();
+        let path = straight(300.0);
+        let (mut s, mut v) = (0.0, 0.0);
+        let mut times = Vec::new();
+        let mut iters = Vec::new();
+        for _ in 0..200 {
+            let out = mpc.solve(&path, s, v, f64::INFINITY);
+            assert_eq!(out.status, MpcStatus::Solved);
+            assert_eq!(out.speeds.len(), 20);
+            check_horizon(&out, v, &veh, 0.1);
+            assert!(out.speed_cmd - v <= veh.max_accel * 0.1 + TOL);
+            times.push(out.solve_time_s);
+            iters.push(out.iterations);
+            s += out.speed_cmd * 0.1;
+            v = out.speed_cmd;
+        }
+        assert!((v - veh.max_speed).abs() < 0.05, "final speed {v}");
+        times.sort_by(f64::total_cmp);
+        println!(
+            "MPC median solve time over {} solves: {:.1} µs (max {:.1} µs), iterations {}..={}",
+            times.len(),
+            times[times.len() / 2] * 1e6,
+            times[times.len() - 1] * 1e6,
+            iters.iter().min().unwrap_or(&0),
+            iters.iter().max().unwrap_or(&0)
+        );
+        assert_eq!(mpc.failures(), 0);
+        assert_eq!(mpc.solves(), 200);
+    }
+
+    #[test]
+    fn slower_in_tight_curve_than_on_straight() {
+        let (mut mpc, veh) = mpc();
+        let path = straight_arc(5.0);
+        // cruising on the straight, far from the curve
+        let straight_v = mpc.solve(&path, 5.0, veh.max_speed, f64::INFINITY);
+        assert!(straight_v.speed_cmd > veh.max_speed - 0.05);
+        // inside the arc
+        let arc_s = 30.0 + std::f64::consts::FRAC_PI_2 * 5.0;
+        let curve_v = mpc.solve(&path, arc_s, veh.max_speed, f64::INFINITY);
+        check_horizon(&curve_v, veh.max_speed, &veh, 0.1);
+        let mean_curve: f64 = curve_v.speeds.iter().sum::<f64>() / 20.0;
+        assert!(mean_curve < straight_v.speed_cmd - 0.5, "{mean_curve}");
+        // approaching: the plan slows before the arc
+        let before = mpc.solve(&path, 27.0, veh.max_speed, f64::INFINITY);
+        assert!(
+            before.speeds[19] < veh.max_speed - 0.5,
+            "{:?}",
+            before.speeds
+        );
+        // and a closed-loop run spends the arc slower than the straight
+        let (mut s, mut v) = (0.0, 0.0);
+        let mut arc_max: f64 = 0.0;
+        for _ in 0..400 {
+            let out = mpc.solve(&path, s, v, f64::INFINITY);
+            assert!(out.status.is_solved());
+            s += out.speed_cmd * 0.1;
+            v = out.speed_cmd;
+            if s > 31.0 && s < 30.0 + std::f64::consts::PI * 5.0 - 1.0 {
+                arc_max = arc_max.max(v);
+            }
+        }
+        println!(
+            "R = 5 m arc: planned mean {mean_curve:.2} m/s, closed-loop max {arc_max:.2} m/s (v_max {:.2})",
+            veh.max_speed
+        );
+        assert!(
+            arc_max > 0.0 && arc_max < veh.max_speed - 1.0,
+            "arc max {arc_max}"
+        );
+    }
+
+    #[test]
+    fn stops_at_stop_point() {
+        let (mut mpc, veh) = mpc();
+        let path = straight(100.0);
+        let s_stop = 25.0;
+        let (mut s, mut v) = (0.0, 0.0);
+        for _ in 0..300 {
+            let out = mpc.solve(&path, s, v, s_stop);
+            assert!(out.status.is_solved(), "{:?}", out.status);
+            check_horizon(&out, v, &veh, 0.1);
+            assert!(out.stop_slack < 1e-4, "slack {}", out.stop_slack);
+            s += out.speed_cmd * 0.1;
+            v = out.speed_cmd;
+            assert!(s <= s_stop + 1e-3, "passed the stop point: {s}");
+        }
+        assert!(v < 1e-3, "final speed {v}");
+        assert!(s > s_stop - 0.05, "stopped short at {s}");
+    }
+
+    #[test]
+    fn too_close_to_stop_stays_feasible_and_brakes_hard() {
+        let (mut mpc, veh) = mpc();
+        let path = straight(100.0);
+        // at v_max, 0.5 m before the stop: cannot stop in time, must brake at max decel
+        let out = mpc.solve(&path, 10.0, veh.max_speed, 10.5);
+        assert!(out.status.is_solved(), "{:?}", out.status);
+        check_horizon(&out, veh.max_speed, &veh, 0.1);
+        assert!((out.speed_cmd - (veh.max_speed - veh.max_decel * 0.1)).abs() < 1e-3);
+        assert!(out.stop_slack > 0.0);
+        // already past the stop, and over-speed input: still feasible
+        let out = mpc.solve(&path, 12.0, 2.0 * veh.max_speed, 10.5);
+        assert!(out.status.is_solved(), "{:?}", out.status);
+        assert!(out.speed_cmd < veh.max_speed);
+    }
+
+    #[test]
+    fn degenerate_input_falls_back_to_braking() {
+        let (mut mpc, veh) = mpc();
+        let path = straight(50.0);
+        let out = mpc.solve(&path, 0.0, f64::NAN, f64::INFINITY);
+        assert_eq!(
+            out.status,
+            MpcStatus::Fallback(FallbackReason::NonFiniteInput)
+        );
+        assert_eq!(out.speed_cmd, 0.0);
+        let out = mpc.solve(&path, f64::NAN, 3.0, 10.0);
+        assert!(matches!(out.status, MpcStatus::Fallback(_)));
+        assert!((out.speed_cmd - (3.0 - veh.max_decel * 0.1)).abs() < 1e-12);
+        let out = mpc.solve(&path, 0.0, 1.0, f64::NAN);
+        assert!(matches!(out.status, MpcStatus::Fallback(_)));
+        assert!(out.speeds.iter().all(|v| (0.0..=1.0).contains(v)));
+        assert_eq!(mpc.failures(), 3);
+        // and it recovers on the next good input
+        let out = mpc.solve(&path, 0.0, 1.0, 40.0);
+        assert!(out.status.is_solved());
+    }
+
+    #[test]
+    fn bad_config_is_an_error() {
+        let veh = VehicleParams::default();
+        let cfg = TrackerConfig {
+            control_horizon: 30,
+            ..TrackerConfig::default()
+        };
+        assert!(Mpc::new(&cfg, &veh, 0.1).is_err());
+        assert!(Mpc::new(&TrackerConfig::default(), &veh, 0.0).is_err());
+        let cfg = TrackerConfig {
+            w_speed: f64::NAN,
+            ..TrackerConfig::default()
+        };
+        assert!(Mpc::new(&cfg, &veh, 0.1).is_err());
+    }
+}
