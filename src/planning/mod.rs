@@ -1,1 +1,4 @@
-//! planning (in progress).
+//! Planning support: position probability map, tangent intermediate goals, Bezier smoothing.
+pub mod bezier;
+pub mod ppm;
+pub mod tangent;
