@@ -95,7 +95,14 @@ fn main() -> ExitCode {
             safety_radius,
             output,
             json,
-        } => plan(&world, &planner, seed, safety_radius, output.as_deref(), json),
+        } => plan(
+            &world,
+            &planner,
+            seed,
+            safety_radius,
+            output.as_deref(),
+            json,
+        ),
         Cmd::Compare {
             world,
             runs,

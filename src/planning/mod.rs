@@ -24,8 +24,8 @@ pub mod validity;
 
 use std::time::Instant;
 
-use rand::RngExt;
 pub use problem::{Obstacle, Problem, Target};
+use rand::RngExt;
 use tree::{Extend, Steering, Tree};
 use validity::Checker;
 
@@ -144,10 +144,7 @@ impl Solution {
 
     /// Length of the smoothed path [m] (0 when unsolved).
     pub fn path_length(&self) -> f64 {
-        self.smoothed
-            .windows(2)
-            .map(|w| (w[1] - w[0]).norm())
-            .sum()
+        self.smoothed.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
     }
 }
 
@@ -179,7 +176,7 @@ pub fn plan(kind: PlannerKind, problem: &Problem, seed: u64) -> Solution {
 pub const RRT_GOAL_BIAS: f64 = 0.05;
 
 /// Largest heading difference accepted where two trees (or path parts) join [rad].
-pub const JOIN_HEADING_TOL: f64 = 0.5;
+pub const JOIN_HEADING_TOL: f64 = 0.35;
 
 /// How samples are drawn.
 pub(crate) enum Sampler {
@@ -283,8 +280,7 @@ impl<'a> Run<'a> {
             factor: c.ppm_obstacle_factor,
         };
         let roads = &p.roads;
-        let drivable =
-            |q: &P| roads.iter().any(|r| crate::geometry::convex_contains(r, q));
+        let drivable = |q: &P| roads.iter().any(|r| crate::geometry::convex_contains(r, q));
         let dist = |q: &P| {
             considered
                 .iter()
@@ -292,7 +288,7 @@ impl<'a> Run<'a> {
                 .map(|o| o.shape.signed_distance(q))
                 .fold(f64::INFINITY, f64::min)
         };
-        let map = ppm::Ppm::build(&params, &drivable, &dist);
+        let map = ppm::Ppm::build(params, &drivable, &dist);
         if biased {
             Sampler::Ppm(map)
         } else {
@@ -318,9 +314,7 @@ impl<'a> Run<'a> {
         while local < max_iters && !self.exhausted() {
             local += 1;
             self.iterations += 1;
-            let Some(sample) = sampler.sample(self.rng) else {
-                return None;
-            };
+            let sample = sampler.sample(self.rng)?;
             if let Extend::Reached(id) = tree.extend(sample, checker, &self.steering, target) {
                 return Some(id);
             }
@@ -335,7 +329,10 @@ impl<'a> Run<'a> {
             return Some(PlanStatus::InvalidStart);
         }
         let g = p.goal.pos;
-        let on_road = p.roads.iter().any(|r| crate::geometry::convex_contains(r, &g));
+        let on_road = p
+            .roads
+            .iter()
+            .any(|r| crate::geometry::convex_contains(r, &g));
         let inside = p
             .obstacles
             .iter()
@@ -347,20 +344,42 @@ impl<'a> Run<'a> {
     }
 
     /// Smooths a raw path, re-checks it with `checker` and builds the solution.
-    pub(crate) fn finish(mut self, raw: Vec<State>, dense: Vec<State>, checker: &Checker) -> Solution {
+    pub(crate) fn finish(
+        mut self,
+        raw: Vec<State>,
+        dense: Vec<State>,
+        checker: &Checker,
+    ) -> Solution {
         let pts: Vec<P> = raw.iter().map(|s| P::new(s.x, s.y)).collect();
         let speed = self.steering.speed;
         let mut accept = |piece: &[P]| piece_valid(piece, checker, speed);
         let sm = bezier::smooth(&pts, 0.25, &mut accept);
         let mut stats = self.stats();
         stats.smoothing_fallbacks = sm.fallbacks;
-        let reference = ReferencePath::from_points(&sm.points);
+        // The Bezier pieces were checked one by one; the straight runs between them are
+        // chords of the tree's arcs, so the whole smoothed path is re-checked once more.
+        // Should it still fail, the reference is the dense raw path itself (bicycle arcs,
+        // valid by construction) and that counts as one more fallback.
+        let smoothed = if piece_valid(&sm.points, checker, speed) {
+            sm.points
+        } else {
+            stats.smoothing_fallbacks += 1;
+            let mut pts: Vec<P> = Vec::with_capacity(dense.len());
+            for s in &dense {
+                let p = P::new(s.x, s.y);
+                if pts.last().is_none_or(|q: &P| (p - q).norm() > 1e-9) {
+                    pts.push(p);
+                }
+            }
+            pts
+        };
+        let reference = ReferencePath::from_points(&smoothed);
         Solution {
             status: PlanStatus::Solved,
             trees: std::mem::take(&mut self.trees),
             raw_path: raw,
             dense_path: dense,
-            smoothed: sm.points,
+            smoothed,
             reference,
             stats,
             trace: std::mem::take(&mut self.trace),
@@ -369,35 +388,70 @@ impl<'a> Run<'a> {
 }
 
 /// Whether a polyline of positions is valid for the footprint, heading along the polyline,
-/// checked at the checker's resolution.
+/// checked at the checker's resolution (rotation at the vertices included).
 pub fn piece_valid(piece: &[P], checker: &Checker, speed: f64) -> bool {
-    polyline_states(piece, speed, checker.resolution())
+    polyline_states(piece, speed, checker)
         .iter()
         .all(|s| checker.valid(s))
 }
 
-/// States along a polyline every `step` [m] with the heading of the local segment.
-pub fn polyline_states(pts: &[P], speed: f64, step: f64) -> Vec<State> {
-    let mut out = Vec::new();
-    for w in pts.windows(2) {
-        let d = w[1] - w[0];
-        let len = d.norm();
-        if len < 1e-9 {
-            continue;
+/// States along a polyline with the tangent heading at each vertex (the mean direction of
+/// its two segments), densified between vertices so that no footprint point moves more than
+/// the checker's resolution (translation plus rotation, as for tree motions).
+pub fn polyline_states(pts: &[P], speed: f64, checker: &Checker) -> Vec<State> {
+    let mut clean: Vec<P> = Vec::with_capacity(pts.len());
+    for p in pts.iter().filter(|p| p.x.is_finite() && p.y.is_finite()) {
+        if clean.last().is_none_or(|q: &P| (p - q).norm() > 1e-9) {
+            clean.push(*p);
         }
-        let h = d.y.atan2(d.x);
-        let n = (len / step).ceil().max(1.0) as usize;
-        for k in 0..=n {
-            let q = w[0] + d * (k as f64 / n as f64);
-            out.push(State {
-                x: q.x,
-                y: q.y,
-                heading: h,
+    }
+    let pts = clean;
+    let n = pts.len();
+    if n < 2 {
+        return pts
+            .iter()
+            .map(|p| State {
+                x: p.x,
+                y: p.y,
+                heading: 0.0,
                 speed,
-            });
-        }
+            })
+            .collect();
+    }
+    let seg_dir = |k: usize| {
+        let d = pts[k + 1] - pts[k];
+        d.y.atan2(d.x)
+    };
+    let mut headings = Vec::with_capacity(n);
+    for k in 0..n {
+        let h = if k == 0 {
+            seg_dir(0)
+        } else if k == n - 1 {
+            seg_dir(n - 2)
+        } else {
+            let a = seg_dir(k - 1);
+            a + crate::vehicle::wrap_angle(seg_dir(k) - a) / 2.0
+        };
+        headings.push(h);
+    }
+    let mut out = vec![State {
+        x: pts[0].x,
+        y: pts[0].y,
+        heading: headings[0],
+        speed,
+    }];
+    for k in 1..n {
+        let b = State {
+            x: pts[k].x,
+            y: pts[k].y,
+            heading: headings[k],
+            speed,
+        };
+        let a = *out.last().expect("non-empty");
+        out.extend(checker.join_states(&a, &b));
     }
     out
 }
+
 #[cfg(test)]
 mod tests;

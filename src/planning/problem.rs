@@ -32,9 +32,9 @@ impl Target {
     pub fn contains(&self, s: &State) -> bool {
         let d = (P::new(s.x, s.y) - self.pos).norm();
         d <= self.radius
-            && self.heading.is_none_or(|(h, tol)| {
-                crate::vehicle::wrap_angle(s.heading - h).abs() <= tol
-            })
+            && self
+                .heading
+                .is_none_or(|(h, tol)| crate::vehicle::wrap_angle(s.heading - h).abs() <= tol)
     }
 }
 

@@ -9,9 +9,8 @@
 //!    start-side and destination-side tangents on the same side of the circle intersect in
 //!    an *intermediate goal*: two per point of interest ([`super::tangent`]).
 //! 4. Candidate goals are tried **shortest detour first** (|P−G| + |G−D|); for each, pRRT
-//!    grows a forward tree from P to G and a reversed tree from D back to the forward tree's
-//!    leaf, now considering the hindering obstacle(s); the first goal for which both succeed
-//!    is kept.
+//!    grows a forward tree from P to G and a reversed tree from D to G, now considering the
+//!    hindering obstacle(s); the first goal for which both succeed is kept.
 //! 5. Both partial paths are checked against the remaining detected obstacles. A colliding
 //!    part is broken and the procedure recurses on it: the new start is the leaf of the
 //!    unbroken tree's side and the destination the broken tree's root (here: the broken
@@ -19,9 +18,11 @@
 //! 6. The parts are concatenated and smoothed piecewise ([`super::bezier`]).
 //!
 //! Deviations from the paper, each for a stated reason:
-//! - The destination tree targets the *forward tree's leaf* (within `connect_distance`, with
-//!   a heading window of [`super::JOIN_HEADING_TOL`]) rather than the goal point itself, so the
-//!   two parts join into a drivable path instead of two branches that merely end near G.
+//! - The two leaves that reached G are joined by a checked straight segment when they are
+//!   within 2·r_goal of each other with headings within [`super::JOIN_HEADING_TOL`];
+//!   otherwise the destination tree *connects* greedily to the start tree's leaf (the
+//!   RRT-Connect step), so that the parts join into a drivable path rather than two
+//!   branches that merely end near G.
 //! - The destination tree grows with the reversed bicycle model (the paper's Algorithm 2
 //!   grows `PRRT(x_d, x_g1)` forward, which would produce a path driving away from D).
 //! - Recursion depth is bounded (8) and every tree shares the plan's iteration budget; each
@@ -66,7 +67,14 @@ impl Planner for Prrtc {
             all: &all,
             first: true,
         };
-        match ctx.segment(&mut run, problem.start, problem.goal, goal_root, Vec::new(), 0) {
+        match ctx.segment(
+            &mut run,
+            problem.start,
+            problem.goal,
+            goal_root,
+            Vec::new(),
+            0,
+        ) {
             Some(part) => run.finish(part.nodes, part.dense, &all),
             None => Solution::failed(PlanStatus::NoPath, run),
         }
@@ -99,23 +107,29 @@ impl Ctx<'_> {
         let sampler = run.sampler(goal.pos, &considered, true);
         let mut tree = Tree::new(start, false);
         let budget = if self.first {
-            problem.config.subtree_iterations.max(problem.config.max_iterations / 4)
+            problem
+                .config
+                .subtree_iterations
+                .max(problem.config.max_iterations / 4)
         } else {
             problem.config.subtree_iterations
         };
         let reached = run.grow(&mut tree, &checker, &sampler, &goal, budget);
         run.record(
             &tree,
-            format!("pRRT {} obstacle(s) considered, depth {depth}", considered.len()),
+            format!(
+                "pRRT {} obstacle(s) considered, depth {depth}",
+                considered.len()
+            ),
         );
         let id = reached?;
         let (nodes, dense) = tree.path(id, &checker, &run.steering);
         let mut part = Part { nodes, dense };
         if self.first {
-            run.trace.initial_path = part.nodes.iter().map(|s| P::new(s.x, s.y)).collect();
+            run.trace.initial_path = part.dense.iter().map(|s| P::new(s.x, s.y)).collect();
             self.first = false;
         }
-        if !goal.heading.is_none() || depth > 0 {
+        if goal.heading.is_some() {
             // a posed sub-goal: join exactly onto the goal root
             self.append_join(&mut part, &goal_root, &checker)?;
         }
@@ -130,7 +144,7 @@ impl Ctx<'_> {
             run.trace.hindering.push(name);
         }
         let cons_checker = Checker::new(problem, &cons);
-        let goals = self.candidate_goals(run, &start, &goal, hit, &cons_checker);
+        let goals = self.candidate_goals(run, &start, &goal, hit);
         for g in goals {
             if run.exhausted() {
                 return None;
@@ -167,23 +181,42 @@ impl Ctx<'_> {
         let s1 = run.sampler(g, cons, true);
         let mut t1 = Tree::new(start, false);
         let r1 = run.grow(&mut t1, checker, &s1, &t1_target, sub);
-        run.record(&t1, format!("start→intermediate goal ({:.1}, {:.1})", g.x, g.y));
+        run.record(
+            &t1,
+            format!("start→intermediate goal ({:.1}, {:.1})", g.x, g.y),
+        );
         let leaf1 = r1?;
         let leaf1_state = t1.nodes()[leaf1].state;
-        let t2_target = Target {
-            pos: P::new(leaf1_state.x, leaf1_state.y),
-            radius: problem.config.connect_distance,
-            heading: Some((leaf1_state.heading, JOIN_HEADING_TOL)),
-        };
-        let s2 = run.sampler(t2_target.pos, cons, true);
+        // the destination tree grows (reversed) toward the same intermediate goal
+        let s2 = run.sampler(g, cons, true);
         let mut t2 = Tree::new(goal_root, true);
-        let r2 = run.grow(&mut t2, checker, &s2, &t2_target, sub);
-        run.record(&t2, format!("destination→intermediate goal ({:.1}, {:.1})", g.x, g.y));
+        let mut r2 = run.grow(&mut t2, checker, &s2, &t1_target, sub);
+        if let Some(l2) = r2 {
+            let s2 = t2.nodes()[l2].state;
+            let close = ((s2.x - leaf1_state.x).powi(2) + (s2.y - leaf1_state.y).powi(2)).sqrt()
+                <= 2.0 * t1_target.radius;
+            let aligned = crate::vehicle::wrap_angle(s2.heading - leaf1_state.heading).abs()
+                <= JOIN_HEADING_TOL;
+            if !(close && aligned && joinable(&leaf1_state, &s2, checker)) {
+                // RRT-Connect step: the destination tree connects greedily to the start leaf
+                r2 = super::rrt_connect::connect(run, &mut t2, &leaf1_state, checker);
+            }
+        }
+        run.record(
+            &t2,
+            format!("destination→intermediate goal ({:.1}, {:.1})", g.x, g.y),
+        );
         let leaf2 = r2?;
         let (n1, d1) = t1.path(leaf1, checker, &run.steering);
         let (n2, d2) = t2.path(leaf2, checker, &run.steering);
-        let mut p1 = Part { nodes: n1, dense: d1 };
-        let p2 = Part { nodes: n2, dense: d2 };
+        let mut p1 = Part {
+            nodes: n1,
+            dense: d1,
+        };
+        let p2 = Part {
+            nodes: n2,
+            dense: d2,
+        };
         let leaf2_state = p2.nodes[0];
         // join leaf1 → leaf2
         self.append_join(&mut p1, &leaf2_state, checker)?;
@@ -216,7 +249,7 @@ impl Ctx<'_> {
             return Some(());
         }
         let js = checker.join_states(&last, to);
-        if !js.iter().all(|s| checker.valid(s)) {
+        if !Checker::join_is_forward(&last, to) || !js.iter().all(|s| checker.valid(s)) {
             return None;
         }
         part.dense.extend(js);
@@ -235,14 +268,7 @@ impl Ctx<'_> {
     }
 
     /// Intermediate goals around obstacle `o`, shortest detour first.
-    fn candidate_goals(
-        &self,
-        run: &mut Run<'_>,
-        start: &State,
-        goal: &Target,
-        o: usize,
-        checker: &Checker,
-    ) -> Vec<P> {
+    fn candidate_goals(&self, run: &mut Run<'_>, start: &State, goal: &Target, o: usize) -> Vec<P> {
         let problem = run.problem;
         let r = problem.safety_radius;
         let w = problem.vehicle.width;
@@ -262,7 +288,7 @@ impl Ctx<'_> {
             }
             for g in tangent::intermediate_goals(s, d, c, r) {
                 run.trace.intermediate_goals.push(g);
-                if !goal_usable(&g, problem, checker) {
+                if !goal_usable(&g, problem) {
                     continue;
                 }
                 let cost = (g - s).norm() + (d - g).norm();
@@ -296,21 +322,36 @@ pub fn points_of_interest(outline: &[P], min_gap: f64) -> Vec<P> {
     out
 }
 
-/// An intermediate goal is usable when it is on the road, inside the bounds and its
-/// safety circle is clear of every considered obstacle.
-fn goal_usable(g: &P, problem: &Problem, checker: &Checker) -> bool {
+/// An intermediate goal is usable when it is on the road, inside the bounds and at least
+/// the footprint margin r_s − w/2 (but at least half the width) away from every detected
+/// obstacle. The tangent construction only keeps a goal outside the safety circle of *its*
+/// point of interest; next to a long edge it can lie closer than r_s to the neighbouring
+/// edge points. Such goals are kept (the trees only need to come within `connect_distance`
+/// of a goal, with the footprint checked at the full margin), goals inside or touching an
+/// obstacle are not.
+fn goal_usable(g: &P, problem: &Problem) -> bool {
     let (lo, hi) = problem.bounds;
-    if !(g.x.is_finite() && g.y.is_finite()) || g.x < lo.x || g.x > hi.x || g.y < lo.y || g.y > hi.y {
+    if !(g.x.is_finite() && g.y.is_finite()) || g.x < lo.x || g.x > hi.x || g.y < lo.y || g.y > hi.y
+    {
         return false;
     }
-    if !problem.roads.iter().any(|r| crate::geometry::convex_contains(r, g)) {
+    if !problem
+        .roads
+        .iter()
+        .any(|r| crate::geometry::convex_contains(r, g))
+    {
         return false;
     }
-    let _ = checker;
+    let need = problem.margin().max(problem.vehicle.width / 2.0);
     problem
         .obstacles
         .iter()
-        .all(|o| o.shape.signed_distance(g) >= problem.safety_radius * 0.999)
+        .all(|o| o.shape.signed_distance(g) >= need)
+}
+
+/// Whether a straight join from `a` to `b` is valid.
+fn joinable(a: &State, b: &State, checker: &Checker) -> bool {
+    Checker::join_is_forward(a, b) && checker.join_states(a, b).iter().all(|s| checker.valid(s))
 }
 
 fn concat(mut a: Part, b: Part) -> Part {

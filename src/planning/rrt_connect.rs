@@ -96,7 +96,12 @@ impl Planner for RrtConnect {
 
 /// Extends `tree` greedily toward `to` until it joins it (returns the joining node) or
 /// is trapped. Each extension attempt is one iteration.
-pub(crate) fn connect(run: &mut Run<'_>, tree: &mut Tree, to: &State, checker: &Checker) -> Option<usize> {
+pub(crate) fn connect(
+    run: &mut Run<'_>,
+    tree: &mut Tree,
+    to: &State,
+    checker: &Checker,
+) -> Option<usize> {
     let target = Target {
         pos: P::new(to.x, to.y),
         radius: run.problem.config.connect_distance,
@@ -138,10 +143,6 @@ pub(crate) fn connect(run: &mut Run<'_>, tree: &mut Tree, to: &State, checker: &
 /// segment (in driving order).
 fn joinable(tree: &Tree, i: usize, to: &State, checker: &Checker) -> bool {
     let s = tree.nodes()[i].state;
-    let states = if tree.reversed {
-        checker.join_states(to, &s)
-    } else {
-        checker.join_states(&s, to)
-    };
-    states.iter().all(|q| checker.valid(q))
+    let (a, b) = if tree.reversed { (*to, s) } else { (s, *to) };
+    Checker::join_is_forward(&a, &b) && checker.join_states(&a, &b).iter().all(|q| checker.valid(q))
 }

@@ -23,11 +23,17 @@ fn assert_valid(problem: &Problem, sol: &Solution, what: &str) {
     );
     // raw: re-densify each node-to-node motion at the finer resolution
     for s in &sol.dense_path {
-        assert!(fine.valid(s), "{what}: raw path state {s:?} invalid at 4x resolution");
+        assert!(
+            fine.valid(s),
+            "{what}: raw path state {s:?} invalid at 4x resolution"
+        );
     }
-    let states = polyline_states(&sol.smoothed, 1.0, fine.resolution());
+    let states = polyline_states(&sol.smoothed, 1.0, &fine);
     for s in &states {
-        assert!(fine.valid(s), "{what}: smoothed path state {s:?} invalid at 4x resolution");
+        assert!(
+            fine.valid(s),
+            "{what}: smoothed path state {s:?} invalid at 4x resolution"
+        );
     }
     let first = sol.smoothed.first().unwrap();
     assert!((first.x - problem.start.x).abs() < 1e-9 && (first.y - problem.start.y).abs() < 1e-9);
@@ -54,7 +60,7 @@ fn assert_turning_radius(problem: &Problem, sol: &Solution, what: &str) {
         );
     }
     if let Some(r) = &sol.reference {
-        let kmax_smooth = r.points().iter().map(|p| p.curvature.abs()).fold(0.0, f64::max);
+        let kmax_smooth = r.curvatures().iter().map(|k| k.abs()).fold(0.0, f64::max);
         assert!(kmax_smooth.is_finite(), "{what}: non-finite curvature");
     }
 }
@@ -89,7 +95,11 @@ fn every_planner_solves_every_world_and_paths_are_valid() {
 
 #[test]
 fn same_seed_gives_identical_trees_and_path() {
-    let w = World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/one_lane_left_turn.ron")).unwrap();
+    let w = World::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/one_lane_left_turn.ron"
+    ))
+    .unwrap();
     let problem = Problem::at_start(&w);
     for kind in PlannerKind::ALL {
         let a = plan(kind, &problem, 7);
@@ -122,7 +132,12 @@ fn unreachable_destination_returns_no_path_within_budget() {
     for kind in PlannerKind::ALL {
         let sol = plan(kind, &problem, 1);
         assert_eq!(sol.status, PlanStatus::NoPath, "{}", kind.name());
-        assert!(sol.stats.iterations <= 1500, "{}: {}", kind.name(), sol.stats.iterations);
+        assert!(
+            sol.stats.iterations <= 1500,
+            "{}: {}",
+            kind.name(),
+            sol.stats.iterations
+        );
     }
 }
 
@@ -131,31 +146,53 @@ fn invalid_start_and_goal_are_reported() {
     let w = World::from_ron_str(WALLED).unwrap();
     let mut problem = Problem::at_start(&w);
     problem.start.x = 30.0; // inside the wall
-    assert_eq!(plan(PlannerKind::Prrtc, &problem, 0).status, PlanStatus::InvalidStart);
+    assert_eq!(
+        plan(PlannerKind::Prrtc, &problem, 0).status,
+        PlanStatus::InvalidStart
+    );
     let mut problem = Problem::at_start(&w);
     problem.goal.pos = crate::geometry::P::new(30.0, 5.0);
-    assert_eq!(plan(PlannerKind::Rrt, &problem, 0).status, PlanStatus::InvalidGoal);
+    assert_eq!(
+        plan(PlannerKind::Rrt, &problem, 0).status,
+        PlanStatus::InvalidGoal
+    );
 }
 
 #[test]
 fn prrtc_goes_around_the_hindering_obstacle() {
-    let w = World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/one_lane_left_turn.ron")).unwrap();
+    let w = World::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/one_lane_left_turn.ron"
+    ))
+    .unwrap();
     let problem = Problem::at_start(&w);
-    let sol = plan(PlannerKind::Prrtc, &problem, 3);
-    assert_eq!(sol.status, PlanStatus::Solved);
-    assert_eq!(sol.trace.hindering, vec!["stopped_car".to_string()]);
-    assert!(!sol.trace.points_of_interest.is_empty());
-    // points of interest are more than half the ego width apart
-    let pois = &sol.trace.points_of_interest;
-    for i in 0..pois.len() {
-        for j in 0..i {
-            assert!((pois[i] - pois[j]).norm() > problem.vehicle.width / 2.0);
-        }
-    }
-    assert!(sol.trace.intermediate_goals.len() >= 2 * pois.len() - 2);
-    assert_eq!(sol.trace.chosen_goals.len(), 1);
-    // the initial obstacle-free path really hits the car
     let all = Checker::all(&problem);
-    let initial = polyline_states(&sol.trace.initial_path, 1.0, 0.05);
-    assert!(initial.iter().any(|s| !all.valid(s)));
+    let mut hindered = 0;
+    for seed in 0..10 {
+        let sol = plan(PlannerKind::Prrtc, &problem, seed);
+        assert_eq!(sol.status, PlanStatus::Solved, "seed {seed}");
+        let initial = polyline_states(&sol.trace.initial_path, 1.0, &all);
+        if sol.trace.hindering.is_empty() {
+            // the obstacle-free path happened to miss the car: nothing to go around
+            assert!(initial.iter().all(|s| all.valid(s)), "seed {seed}");
+            continue;
+        }
+        hindered += 1;
+        assert_eq!(sol.trace.hindering, vec!["stopped_car".to_string()]);
+        // the initial obstacle-free path really hits the car
+        assert!(initial.iter().any(|s| !all.valid(s)), "seed {seed}");
+        // points of interest are more than half the ego width apart
+        let pois = &sol.trace.points_of_interest;
+        assert!(!pois.is_empty());
+        for i in 0..pois.len() {
+            for j in 0..i {
+                assert!((pois[i] - pois[j]).norm() > problem.vehicle.width / 2.0);
+            }
+        }
+        // two intermediate goals per point of interest
+        assert_eq!(sol.trace.intermediate_goals.len(), 2 * pois.len());
+        assert_eq!(sol.trace.chosen_goals.len(), 1);
+        assert!(sol.trees.len() >= 3);
+    }
+    assert!(hindered >= 3, "only {hindered}/10 seeds were hindered");
 }

@@ -4,11 +4,18 @@
 //! (steering δ, signed speed v, duration δT). Extension from the nearest node toward a sample
 //! tries `steer_samples` steering angles spread evenly over [−δ_max, δ_max], integrates
 //! ẋ = f(x, u) exactly for δT at the tree speed, and keeps the valid candidate whose end is
-//! closest (Euclidean, position only) to the sample. A *reversed* tree (grown from the
+//! closest (Euclidean, position only) to the sample, among the motions that end closer to
+//! the sample than the node itself (a motion away from the sample is not an extension toward
+//! it; if there is none the attempt is `Trapped`). A motion that passes through the target
+//! region is cut short at the first checked state inside it. A steering candidate already used
+//! from a node (whether it produced a child or was found invalid) is not tried from that node
+//! again, so repeated samples in the same direction explore the node's other motions instead
+//! of duplicating a child; a node whose candidates are all used leaves the index. A *reversed* tree (grown from the
 //! destination) drives backwards (v < 0), so that its branches read from leaf to root are
 //! forward-driving paths.
 //!
-//! Nearest-neighbour queries use a kiddo kd-tree on node positions. A node from which
+//! Nearest-neighbour queries use a kiddo kd-tree on node positions; the node extended is
+//! the best of the 8 nearest under distance + R_min·|bearing error| ([`Tree::nearest_aligned`]). A node from which
 //! [`MAX_TRAPS`] extensions failed leaves the index (deviation from plain RRT, which keeps
 //! retrying it): with the paper's strong goal bias almost every sample lies at the goal, and
 //! the node nearest to it may sit in a dead end against a curb.
@@ -29,7 +36,13 @@ pub struct Node {
     pub parent: Option<usize>,
     /// Steering angle used from the parent [rad].
     pub steer: f64,
+    /// Duration of the motion from the parent [s] (δT, or less when the motion was cut
+    /// short where it entered the target).
+    pub dt: f64,
 }
+
+/// Candidates considered by [`Tree::nearest_aligned`].
+pub const NEAREST_K: usize = 8;
 
 /// Failed extensions after which a node is no longer offered as a nearest neighbour.
 pub const MAX_TRAPS: u8 = 3;
@@ -82,6 +95,8 @@ pub struct Tree {
     kd: MutableKdTree<f64, 2>,
     /// kd-tree coordinates of each node and how often extension from it was trapped.
     keys: Vec<([f64; 2], u8)>,
+    /// Per node, the steering candidates already used for a child (bit k = steer k).
+    used: Vec<u64>,
     /// Nodes still in the kd-tree.
     live: usize,
     /// Grown backwards from the destination.
@@ -95,6 +110,7 @@ impl Tree {
             nodes: Vec::new(),
             kd: MutableKdTree::default(),
             keys: Vec::new(),
+            used: Vec::new(),
             live: 0,
             reversed,
         };
@@ -102,6 +118,7 @@ impl Tree {
             state: root,
             parent: None,
             steer: 0.0,
+            dt: 0.0,
         });
         t
     }
@@ -122,6 +139,7 @@ impl Tree {
             p = [n.state.x + eps, n.state.y - eps];
         }
         self.keys.push((p, if added { 0 } else { u8::MAX }));
+        self.used.push(0);
         if added {
             self.live += 1;
         }
@@ -132,12 +150,18 @@ impl Tree {
     /// leaves the nearest-neighbour index (the root never does), so that a goal-biased tree
     /// backs out of dead ends instead of retrying the same node forever.
     fn trapped(&mut self, i: usize) {
+        self.retire_if(i, |count| {
+            *count += 1;
+            *count >= MAX_TRAPS
+        });
+    }
+
+    fn retire_if(&mut self, i: usize, cond: impl FnOnce(&mut u8) -> bool) {
         let (p, count) = &mut self.keys[i];
         if *count == u8::MAX {
             return;
         }
-        *count += 1;
-        if *count >= MAX_TRAPS && i != 0 && self.live > 1 {
+        if cond(count) && i != 0 && self.live > 1 {
             let p = *p;
             *count = u8::MAX;
             self.kd.remove(&p, i as u32);
@@ -198,7 +222,12 @@ impl Tree {
     /// The forward-driving path through the branch ending at node `i`, as (node states,
     /// dense states for checking). For a normal tree it runs root → i; for a reversed tree
     /// i → root.
-    pub fn path(&self, i: usize, checker: &Checker, steering: &Steering) -> (Vec<State>, Vec<State>) {
+    pub fn path(
+        &self,
+        i: usize,
+        checker: &Checker,
+        steering: &Steering,
+    ) -> (Vec<State>, Vec<State>) {
         let mut br = self.branch(i);
         let mut nodes = Vec::with_capacity(br.len());
         let mut dense = Vec::new();
@@ -208,7 +237,7 @@ impl Tree {
             dense.push(root);
             for w in br.windows(2) {
                 let (a, b) = (self.nodes[w[0]], self.nodes[w[1]]);
-                dense.extend(checker.arc_states(&a.state, steering.speed, b.steer, steering.dt));
+                dense.extend(checker.arc_states(&a.state, steering.speed, b.steer, b.dt));
                 nodes.push(b.state);
             }
         } else {
@@ -220,7 +249,7 @@ impl Tree {
                 // child w[0] was reached from parent w[1] driving backwards; driving forwards
                 // from the child with the same steering returns to the parent.
                 let (c, p) = (self.nodes[w[0]], self.nodes[w[1]]);
-                dense.extend(checker.arc_states(&c.state, steering.speed, c.steer, steering.dt));
+                dense.extend(checker.arc_states(&c.state, steering.speed, c.steer, c.dt));
                 nodes.push(p.state);
             }
         }
@@ -230,7 +259,45 @@ impl Tree {
         (nodes, dense)
     }
 
-    /// Extends toward `sample` from the nearest node; see the module docs.
+    /// The node among the [`NEAREST_K`] nearest to `p` with the smallest approximate
+    /// driving cost: Euclidean distance plus `turn_radius` × the angle between the node's
+    /// direction of motion and the bearing to `p` (a cheap stand-in for the Dubins
+    /// distance, so a node facing away from the sample is not preferred over one a little
+    /// farther that faces it).
+    pub fn nearest_aligned(&self, p: P, turn_radius: f64) -> usize {
+        let k = std::num::NonZeroUsize::new(NEAREST_K).expect("non-zero");
+        let hits = self
+            .kd
+            .query(&[p.x, p.y])
+            .nearest_n::<SquaredEuclidean<f64>>(k)
+            .execute();
+        let mut best = (f64::INFINITY, None);
+        for h in hits {
+            let i = h.item as usize;
+            let Some(n) = self.nodes.get(i) else { continue };
+            let s = n.state;
+            let d = h.distance.sqrt();
+            let motion = if self.reversed {
+                s.heading + std::f64::consts::PI
+            } else {
+                s.heading
+            };
+            let bearing = (p.y - s.y).atan2(p.x - s.x);
+            let turn = if d < 1e-9 {
+                0.0
+            } else {
+                crate::vehicle::wrap_angle(bearing - motion).abs()
+            };
+            let cost = d + turn_radius * turn;
+            if cost < best.0 {
+                best = (cost, Some(i));
+            }
+        }
+        best.1.unwrap_or_else(|| self.nearest(p))
+    }
+
+    /// Extends toward `sample` from the best nearby node ([`Tree::nearest_aligned`]); see
+    /// the module docs.
     pub fn extend(
         &mut self,
         sample: P,
@@ -238,7 +305,8 @@ impl Tree {
         steering: &Steering,
         target: &Target,
     ) -> Extend {
-        let near = self.nearest(sample);
+        let rmin = checker.vehicle().min_turning_radius();
+        let near = self.nearest_aligned(sample, rmin);
         self.extend_from(near, sample, checker, steering, target)
     }
 
@@ -258,23 +326,45 @@ impl Tree {
             steering.speed
         };
         let l = checker_wheelbase(checker);
-        let mut cands: Vec<(f64, f64, State)> = steering
+        let used = self.used[near];
+        let mut cands: Vec<(f64, usize, f64, State)> = steering
             .steers
             .iter()
-            .map(|&d| {
+            .enumerate()
+            .filter(|&(k, _)| k >= 64 || used & (1u64 << k) == 0)
+            .map(|(k, &d)| {
                 let e = crate::vehicle::bicycle_step(&from, v, d, l, steering.dt);
                 let dist = (P::new(e.x, e.y) - sample).norm_squared();
-                (dist, d, e)
+                (dist, k, d, e)
             })
             .collect();
+        // only motions that end closer to the sample than the node count as "toward" it
+        let d0 = (P::new(from.x, from.y) - sample).norm_squared();
+        cands.retain(|c| c.0 < d0);
         cands.sort_by(|a, b| a.0.total_cmp(&b.0));
-        for (_, d, e) in cands {
-            if checker.arc_valid(&from, v, d, steering.dt) {
+        for (_, k, d, e) in cands {
+            if k < 64 {
+                self.used[near] |= 1u64 << k;
+            }
+            let states = checker.arc_states(&from, v, d, steering.dt);
+            if states.iter().all(|q| checker.valid(q)) {
+                // cut the motion short where it first enters the target
+                let n = states.len();
+                let (e, dt) = match states.iter().position(|q| target.contains(q)) {
+                    Some(k) => (states[k], steering.dt * (k + 1) as f64 / n as f64),
+                    None => (e, steering.dt),
+                };
                 let id = self.push(Node {
                     state: e,
                     parent: Some(near),
                     steer: d,
+                    dt,
                 });
+                let n = steering.steers.len().min(64);
+                let full = if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
+                if self.used[near] & full == full {
+                    self.retire_if(near, |_| true);
+                }
                 return if target.contains(&e) {
                     Extend::Reached(id)
                 } else {
@@ -282,7 +372,11 @@ impl Tree {
                 };
             }
         }
-        self.trapped(near);
+        if self.used[near].count_ones() as usize >= steering.steers.len().min(64) {
+            self.retire_if(near, |_| true);
+        } else {
+            self.trapped(near);
+        }
         Extend::Trapped
     }
 }

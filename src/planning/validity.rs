@@ -12,7 +12,10 @@
 //! A motion is checked at states spaced so that no footprint point moves more than the
 //! `check_resolution` [m] between two checks (translation plus rotation times the
 //! footprint's half-diagonal); since the footprint is wider than the resolution, no curb or
-//! obstacle can be stepped over.
+//! obstacle can be stepped over. Every checked state must moreover keep half the resolution
+//! *extra* clearance (from curbs too), so that the footprint between two checked states —
+//! never farther than half the resolution from one of them — keeps the full margin: a path
+//! valid at this resolution stays valid when re-checked at any finer one.
 
 use parry2d::math::{Pose, Vector};
 use parry2d::query;
@@ -52,6 +55,8 @@ pub struct Checker {
     ny: usize,
     footprint: SharedShape,
     resolution: f64,
+    /// Extra clearance required at checked states, half the resolution [m].
+    pad: f32,
 }
 
 impl Checker {
@@ -136,6 +141,7 @@ impl Checker {
             ny,
             footprint: SharedShape::cuboid((v.length / 2.0) as f32, (v.width / 2.0) as f32),
             resolution: resolution.max(1e-3),
+            pad: (resolution.max(1e-3) / 2.0) as f32,
         }
     }
 
@@ -194,11 +200,7 @@ impl Checker {
                 Ok(d) => d.distance,
                 Err(_) => 0.0,
             };
-            let bad = if e.margin > 0.0 {
-                d < e.margin
-            } else {
-                d <= 1e-4
-            };
+            let bad = d < e.margin + self.pad;
             if bad {
                 return Some(e.hit);
             }
@@ -232,8 +234,12 @@ impl Checker {
 
     /// Number of sub-steps needed to check a motion of length `d` [m] turning by `dpsi`.
     pub fn substeps(&self, d: f64, dpsi: f64) -> usize {
-        let hd = (self.vehicle.length.powi(2) + self.vehicle.width.powi(2)).sqrt() / 2.0
-            + self.vehicle.centre_offset().abs();
+        // farthest footprint corner from the rear axle, the point states rotate about
+        let v = &self.vehicle;
+        let ahead = (v.length - v.rear_overhang())
+            .abs()
+            .max(v.rear_overhang().abs());
+        let hd = ahead.hypot(v.width / 2.0);
         let sweep = d.abs() + dpsi.abs() * hd;
         ((sweep / self.resolution).ceil() as usize).clamp(1, 100_000)
     }
@@ -261,22 +267,59 @@ impl Checker {
             .all(|s| self.valid(s))
     }
 
-    /// Dense states along the straight join from `a` to `b`, heading interpolated.
+    /// Whether `a → b` is a drivable straight join: they coincide within 1 cm, or the bearing
+    /// from `a` to `b` is within [`super::JOIN_HEADING_TOL`] of both headings (so the join
+    /// drives forward and never sideways).
+    pub fn join_is_forward(a: &State, b: &State) -> bool {
+        let (dx, dy) = (b.x - a.x, b.y - a.y);
+        if dx.hypot(dy) < 0.01 {
+            return true;
+        }
+        let bearing = dy.atan2(dx);
+        let tol = super::JOIN_HEADING_TOL;
+        crate::vehicle::wrap_angle(bearing - a.heading).abs() <= tol
+            && crate::vehicle::wrap_angle(bearing - b.heading).abs() <= tol
+    }
+
+    /// Dense states along the straight join from `a` to `b` as a polyline follower drives
+    /// it: turning at `a` from its heading to the join's bearing, along the segment with that
+    /// bearing, and turning at `b` to its heading (position and heading sub-stepped at the
+    /// resolution). A join shorter than 1 cm interpolates the heading in place.
     pub fn join_states(&self, a: &State, b: &State) -> Vec<State> {
         let d = ((b.x - a.x).powi(2) + (b.y - a.y).powi(2)).sqrt();
-        let dpsi = crate::vehicle::wrap_angle(b.heading - a.heading);
-        let n = self.substeps(d, dpsi);
-        (1..=n)
-            .map(|k| {
+        let lerp = |from: &State, to: &State, n: usize, out: &mut Vec<State>| {
+            let dpsi = crate::vehicle::wrap_angle(to.heading - from.heading);
+            for k in 1..=n {
                 let f = k as f64 / n as f64;
-                State {
-                    x: a.x + (b.x - a.x) * f,
-                    y: a.y + (b.y - a.y) * f,
-                    heading: crate::vehicle::wrap_angle(a.heading + dpsi * f),
-                    speed: a.speed + (b.speed - a.speed) * f,
-                }
-            })
-            .collect()
+                out.push(State {
+                    x: from.x + (to.x - from.x) * f,
+                    y: from.y + (to.y - from.y) * f,
+                    heading: crate::vehicle::wrap_angle(from.heading + dpsi * f),
+                    speed: from.speed + (to.speed - from.speed) * f,
+                });
+            }
+        };
+        let mut out = Vec::new();
+        if d < 0.01 {
+            let n = self.substeps(d, crate::vehicle::wrap_angle(b.heading - a.heading));
+            lerp(a, b, n, &mut out);
+            return out;
+        }
+        let bearing = (b.y - a.y).atan2(b.x - a.x);
+        let a1 = State {
+            heading: bearing,
+            ..*a
+        };
+        let b1 = State {
+            heading: bearing,
+            ..*b
+        };
+        let n0 = self.substeps(0.0, crate::vehicle::wrap_angle(bearing - a.heading));
+        lerp(a, &a1, n0, &mut out);
+        lerp(&a1, &b1, self.substeps(d, 0.0), &mut out);
+        let n2 = self.substeps(0.0, crate::vehicle::wrap_angle(b.heading - bearing));
+        lerp(&b1, b, n2, &mut out);
+        out
     }
 
     /// The first dense state (index) in `states` that is invalid, with what it hit.
@@ -291,8 +334,16 @@ impl Checker {
 fn cell_of(lo: P, cell: f64, nx: usize, ny: usize, x: f64, y: f64) -> (usize, usize) {
     let i = ((x - lo.x) / cell).floor();
     let j = ((y - lo.y) / cell).floor();
-    let ci = if i.is_finite() { i.clamp(0.0, (nx - 1) as f64) } else { 0.0 };
-    let cj = if j.is_finite() { j.clamp(0.0, (ny - 1) as f64) } else { 0.0 };
+    let ci = if i.is_finite() {
+        i.clamp(0.0, (nx - 1) as f64)
+    } else {
+        0.0
+    };
+    let cj = if j.is_finite() {
+        j.clamp(0.0, (ny - 1) as f64)
+    } else {
+        0.0
+    };
     (ci as usize, cj as usize)
 }
 

@@ -227,6 +227,11 @@ impl Scene {
         scene
     }
 
+    /// Replaces the title (default: the world name).
+    pub fn set_title(&mut self, title: &str) {
+        self.title = title.to_string();
+    }
+
     /// Scale of the picture [px/m]: a world length of `d` metres is `d × px_per_m()` pixels.
     pub fn px_per_m(&self) -> f64 {
         self.s

@@ -80,7 +80,11 @@ pub fn compare(world: &World, problem: &Problem, kinds: &[PlannerKind], runs: us
             }
             CompareRow {
                 planner: k.name().into(),
-                success_rate: if runs == 0 { 0.0 } else { ok as f64 / runs as f64 },
+                success_rate: if runs == 0 {
+                    0.0
+                } else {
+                    ok as f64 / runs as f64
+                },
                 mean_iterations: mean(&iters_ok),
                 median_iterations: median(&mut iters_ok.clone()),
                 mean_iterations_all: mean(&iters_all),

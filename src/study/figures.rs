@@ -22,16 +22,37 @@ pub fn plan_scene(world: &World, sol: &Solution, title: &str) -> Scene {
     }
     let tr = &sol.trace;
     if !tr.initial_path.is_empty() {
-        sc.path(&tr.initial_path, "initial obstacle-free pRRT path", "#9e9e9e", 0.15, true);
+        sc.path(
+            &tr.initial_path,
+            "initial obstacle-free pRRT path",
+            "#9e9e9e",
+            0.15,
+            true,
+        );
     }
     if !tr.safety_circles.is_empty() {
         let centres: Vec<P> = tr.safety_circles.iter().map(|c| c.0).collect();
         let r = tr.safety_circles[0].1;
         sc.circles(&centres, r, "safety circles", "#ff8f00");
         sc.segments(&tr.tangents, "tangents", "#bdbdbd", true);
-        sc.points(&tr.points_of_interest, "points of interest", "#000000", 0.18);
-        sc.points(&tr.intermediate_goals, "intermediate goals", "#d81b60", 0.25);
-        sc.points(&tr.chosen_goals, "chosen intermediate goal", "#00c853", 0.45);
+        sc.points(
+            &tr.points_of_interest,
+            "points of interest",
+            "#000000",
+            0.18,
+        );
+        sc.points(
+            &tr.intermediate_goals,
+            "intermediate goals",
+            "#d81b60",
+            0.25,
+        );
+        sc.points(
+            &tr.chosen_goals,
+            "chosen intermediate goal",
+            "#00c853",
+            0.45,
+        );
     }
     if !sol.raw_path.is_empty() {
         let raw: Vec<P> = sol.raw_path.iter().map(|s| P::new(s.x, s.y)).collect();

@@ -196,16 +196,17 @@ pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
                 ),
             );
         }
-        if let Some(o) = e.rear_overhang {
-            if c.finite("rear_overhang", o) && (o < 0.0 || o + e.wheelbase > e.length) {
-                c.fail_at(
-                    "rear_overhang",
-                    format!(
-                        "must be in [0, length − wheelbase] = [0, {}], got {o}",
-                        e.length - e.wheelbase
-                    ),
-                );
-            }
+        if let Some(o) = e.rear_overhang
+            && c.finite("rear_overhang", o)
+            && (o < 0.0 || o + e.wheelbase > e.length)
+        {
+            c.fail_at(
+                "rear_overhang",
+                format!(
+                    "must be in [0, length − wheelbase] = [0, {}], got {o}",
+                    e.length - e.wheelbase
+                ),
+            );
         }
         c.problems.len() == before
     });
@@ -327,7 +328,7 @@ pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
                 "ego footprint at the start is off the roads at ({:.2}, {:.2})",
                 p.x, p.y
             ));
-        } else if let Some(n) = pts.iter().find_map(|p| blocked_by(p)) {
+        } else if let Some(n) = pts.iter().find_map(&blocked_by) {
             c.fail(format!(
                 "ego footprint at the start is inside obstacle {n:?}"
             ));
@@ -357,10 +358,11 @@ pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
         let s = w.sensing;
         c.positive("range", s.range);
         c.positive("outline_spacing", s.outline_spacing);
-        if let Some(f) = s.fov {
-            if c.finite("fov", f) && !(f > 0.0 && f <= std::f64::consts::TAU) {
-                c.fail_at("fov", format!("must be in (0, 2π] rad, got {f}"));
-            }
+        if let Some(f) = s.fov
+            && c.finite("fov", f)
+            && !(f > 0.0 && f <= std::f64::consts::TAU)
+        {
+            c.fail_at("fov", format!("must be in (0, 2π] rad, got {f}"));
         }
     });
     // planner
@@ -376,10 +378,10 @@ pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
             c.positive("max_time_ms", t);
         }
         c.positive("step_time", p.step_time);
-        if p.steer_samples == 0 || p.steer_samples > 101 {
+        if p.steer_samples == 0 || p.steer_samples > 64 {
             c.fail_at(
                 "steer_samples",
-                format!("must be in 1..=101, got {}", p.steer_samples),
+                format!("must be in 1..=64, got {}", p.steer_samples),
             );
         }
         if let Some(v) = p.tree_speed {
@@ -452,16 +454,18 @@ pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
                 ),
             );
         }
-        if let Some(r) = s.safety_radius {
-            if c.finite("safety_radius", r) && e.width.is_finite() && r < e.width / 2.0 {
-                c.fail_at(
-                    "safety_radius",
-                    format!(
-                        "must be at least half the ego width ({} m): the safety circle is measured from the centre line, got {r}",
-                        e.width / 2.0
-                    ),
-                );
-            }
+        if let Some(r) = s.safety_radius
+            && c.finite("safety_radius", r)
+            && e.width.is_finite()
+            && r < e.width / 2.0
+        {
+            c.fail_at(
+                "safety_radius",
+                format!(
+                    "must be at least half the ego width ({} m): the safety circle is measured from the centre line, got {r}",
+                    e.width / 2.0
+                ),
+            );
         }
         c.field("disturbances", |c| {
             let d = s.disturbances;
