@@ -55,6 +55,29 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// Run a closed-loop episode: plan, track with Stanley + MPC, simulate with rapier.
+    Run {
+        /// World file.
+        world: PathBuf,
+        /// Planner (default: the world's, prrtc unless it says otherwise).
+        #[arg(long)]
+        planner: Option<String>,
+        /// Seed for the planner and disturbances (default: the world's).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Safety radius r_s from the ego centre line [m] (default: the world's, else the ego width).
+        #[arg(long)]
+        safety_radius: Option<f64>,
+        /// Write summary.json, trajectory.csv and scene.svg into this directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Evaluate the world's `expect` section; exit 1 when one fails.
+        #[arg(long)]
+        check: bool,
+    },
     /// Compare planners over seeds 0..N-1 (the paper's iteration table).
     Compare {
         /// World file.
@@ -109,6 +132,23 @@ fn main() -> ExitCode {
             planners,
             json,
         } => compare(&world, runs, &planners, json),
+        Cmd::Run {
+            world,
+            planner,
+            seed,
+            safety_radius,
+            out,
+            json,
+            check,
+        } => run(
+            &world,
+            planner.as_deref(),
+            seed,
+            safety_radius,
+            out.as_deref(),
+            json,
+            check,
+        ),
     };
     match result {
         Ok(code) => code,
@@ -257,4 +297,76 @@ fn compare(world: &Path, runs: usize, planners: &str, json: bool) -> anyhow::Res
         print!("{}", c.table());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn run(
+    world: &Path,
+    planner: Option<&str>,
+    seed: Option<u64>,
+    r: Option<f64>,
+    out: Option<&Path>,
+    json: bool,
+    check: bool,
+) -> anyhow::Result<ExitCode> {
+    use prrtc::study::episode::{self, EpisodeConfig, Outcome};
+    let w = load(world)?;
+    let mut cfg = EpisodeConfig::from_world(&w);
+    if let Some(p) = planner {
+        cfg.planner = planner_kind(p)?;
+    }
+    if let Some(s) = seed {
+        cfg.seed = s;
+    }
+    cfg.safety_radius = safety_radius(&w, r)?;
+    let res = episode::run_episode(&w, &cfg);
+    if let Some(dir) = out {
+        prrtc::study::output::write_episode(dir, &w, &res)?;
+    }
+    let s = &res.summary;
+    if json {
+        println!("{}", serde_json::to_string_pretty(s)?);
+    } else {
+        println!(
+            "{} {} seed {} r_s {:.2} m: {} in {:.1} s — {} replans, {} iterations, cross-track max {:.2} m rms {:.2} m, min clearance {:.2} m, {} incidents{}",
+            s.world,
+            s.planner,
+            s.seed,
+            s.safety_radius_m,
+            s.outcome.name(),
+            s.time_to_goal_s.unwrap_or(s.sim_time_s),
+            s.replans,
+            s.planning_iterations,
+            s.cross_track_error_max_m,
+            s.cross_track_error_rms_m,
+            s.min_clearance_m,
+            s.collisions.len(),
+            out.map(|d| format!(", outputs in {}", d.display()))
+                .unwrap_or_default()
+        );
+    }
+    let mut ok = s.outcome == Outcome::Reached && s.collisions.is_empty();
+    if check {
+        let results = episode::check_expectations(&w, s);
+        if results.is_empty() {
+            println!(
+                "check: {} has no expect section; nothing to check",
+                world.display()
+            );
+        }
+        ok = true;
+        for e in &results {
+            println!(
+                "{}  {:<40} measured {}",
+                if e.pass { "PASS" } else { "FAIL" },
+                e.expectation,
+                e.measured
+            );
+            ok &= e.pass;
+        }
+    }
+    Ok(if ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }

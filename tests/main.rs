@@ -1,1 +1,2 @@
+mod episode;
 mod sim;

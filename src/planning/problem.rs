@@ -4,6 +4,10 @@ use crate::geometry::{P, Shape};
 use crate::vehicle::{State, VehicleParams};
 use crate::world::{PlannerConfig, World};
 
+/// Trees must end within this fraction of the destination tolerance, so that the car, which
+/// stops a little short of the path end, still comes to rest inside the tolerance disc.
+pub const GOAL_RADIUS_FRACTION: f64 = 0.7;
+
 /// An obstacle as the planner sees it: its shape and the outline points that describe it
 /// (the paper describes every obstacle by its outline points).
 #[derive(Debug, Clone, PartialEq)]
@@ -53,6 +57,8 @@ pub struct Problem {
     pub vehicle: VehicleParams,
     /// Start state (rear axle).
     pub start: State,
+    /// Steering angle at the start [rad] (the first motion respects the steering rate).
+    pub start_steer: f64,
     /// Destination region.
     pub goal: Target,
     /// Heading of the root of trees grown from the destination [rad].
@@ -78,9 +84,10 @@ impl Problem {
             obstacles,
             vehicle: world.spec.ego,
             start,
+            start_steer: 0.0,
             goal: Target {
                 pos: P::new(d.x, d.y),
-                radius: d.tolerance,
+                radius: d.tolerance * GOAL_RADIUS_FRACTION,
                 heading: None,
             },
             goal_heading,

@@ -105,7 +105,7 @@ impl Ctx<'_> {
         let problem = run.problem;
         let checker = Checker::new(problem, &considered);
         let sampler = run.sampler(goal.pos, &considered, true);
-        let mut tree = Tree::new(start, false);
+        let mut tree = Tree::with_steer(start, false, start_steer(problem, &start));
         let budget = if self.first {
             problem
                 .config
@@ -179,7 +179,7 @@ impl Ctx<'_> {
             heading: None,
         };
         let s1 = run.sampler(g, cons, true);
-        let mut t1 = Tree::new(start, false);
+        let mut t1 = Tree::with_steer(start, false, start_steer(problem, &start));
         let r1 = run.grow(&mut t1, checker, &s1, &t1_target, sub);
         run.record(
             &t1,
@@ -352,6 +352,15 @@ fn goal_usable(g: &P, problem: &Problem) -> bool {
 /// Whether a straight join from `a` to `b` is valid.
 fn joinable(a: &State, b: &State, checker: &Checker) -> bool {
     Checker::join_is_forward(a, b) && checker.join_states(a, b).iter().all(|s| checker.valid(s))
+}
+
+/// The steering at a segment start: the problem's for its own start, else 0.
+fn start_steer(problem: &Problem, s: &State) -> f64 {
+    if s == &problem.start {
+        problem.start_steer
+    } else {
+        0.0
+    }
 }
 
 fn concat(mut a: Part, b: Part) -> Part {

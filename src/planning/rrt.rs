@@ -30,7 +30,7 @@ impl Planner for Rrt {
             return Solution::failed(s, run);
         }
         let sampler = run.sampler(problem.goal.pos, &all, self.prob);
-        let mut tree = Tree::new(problem.start, false);
+        let mut tree = Tree::with_steer(problem.start, false, problem.start_steer);
         let budget = run.budget;
         let reached = run.grow(&mut tree, &checker, &sampler, &problem.goal, budget);
         run.record(&tree, format!("{} start→destination", self.name()));

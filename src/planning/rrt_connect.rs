@@ -40,7 +40,7 @@ impl Planner for RrtConnect {
             return Solution::failed(PlanStatus::InvalidGoal, run);
         }
         let sampler = run.sampler(problem.goal.pos, &all, false);
-        let mut fwd = Tree::new(problem.start, false);
+        let mut fwd = Tree::with_steer(problem.start, false, problem.start_steer);
         let mut bwd = Tree::new(problem.goal_state(), true);
         let mut forward_turn = true;
         let nowhere = Target {

@@ -2,6 +2,7 @@
 
 use super::validity::Checker;
 use super::*;
+use crate::vehicle::State;
 use crate::world::World;
 
 fn worlds() -> Vec<World> {
@@ -174,13 +175,19 @@ fn prrtc_goes_around_the_hindering_obstacle() {
         let initial = polyline_states(&sol.trace.initial_path, 1.0, &all);
         if sol.trace.hindering.is_empty() {
             // the obstacle-free path happened to miss the car: nothing to go around
-            assert!(initial.iter().all(|s| all.valid(s)), "seed {seed}");
+            let hits_obstacle = |s: &State| matches!(all.hit(s), Some(validity::Hit::Obstacle(_)));
+            assert!(!initial.iter().any(hits_obstacle), "seed {seed}");
             continue;
         }
         hindered += 1;
         assert_eq!(sol.trace.hindering, vec!["stopped_car".to_string()]);
         // the initial obstacle-free path really hits the car
-        assert!(initial.iter().any(|s| !all.valid(s)), "seed {seed}");
+        assert!(
+            initial
+                .iter()
+                .any(|s| matches!(all.hit(s), Some(validity::Hit::Obstacle(0)))),
+            "seed {seed}"
+        );
         // points of interest are more than half the ego width apart
         let pois = &sol.trace.points_of_interest;
         assert!(!pois.is_empty());

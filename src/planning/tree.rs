@@ -1,7 +1,9 @@
 //! Kinodynamic search trees grown with the kinematic bicycle model.
 //!
 //! Each node stores its state (x, y, ψ, v) and the control that reached it from its parent
-//! (steering δ, signed speed v, duration δT). Extension from the nearest node toward a sample
+//! (steering δ, signed speed v, duration δT). Consecutive motions may change the steering by
+//! at most max_steer_rate·δT, so that a path is trackable by a car with that steering-rate
+//! limit. Extension from the nearest node toward a sample
 //! tries `steer_samples` steering angles spread evenly over [−δ_max, δ_max], integrates
 //! ẋ = f(x, u) exactly for δT at the tree speed, and keeps the valid candidate whose end is
 //! closest (Euclidean, position only) to the sample, among the motions that end closer to
@@ -67,6 +69,8 @@ pub struct Steering {
     pub speed: f64,
     /// Integration time δT [s].
     pub dt: f64,
+    /// Largest steering change between consecutive motions, max_steer_rate·δT [rad].
+    pub max_change: f64,
 }
 
 impl Steering {
@@ -85,7 +89,25 @@ impl Steering {
             steers,
             speed: p.config.tree_speed.unwrap_or(p.vehicle.max_speed),
             dt: p.config.step_time,
+            max_change: p.vehicle.max_steer_rate * p.config.step_time,
         }
+    }
+
+    /// Bit mask of the steering candidates reachable from a motion with steering `prev`
+    /// (always at least the candidate nearest to `prev`).
+    pub fn allowed_mask(&self, prev: f64) -> u64 {
+        let mut m = 0u64;
+        let mut nearest = (f64::INFINITY, 0usize);
+        for (k, &d) in self.steers.iter().enumerate().take(64) {
+            let gap = (d - prev).abs();
+            if gap <= self.max_change + 1e-9 {
+                m |= 1u64 << k;
+            }
+            if gap < nearest.0 {
+                nearest = (gap, k);
+            }
+        }
+        m | (1u64 << nearest.1)
     }
 }
 
@@ -104,7 +126,15 @@ pub struct Tree {
 }
 
 impl Tree {
-    /// A tree with one root node.
+    /// A tree with one root node whose steering is `steer` [rad] (the actual steering
+    /// angle at the start, so the first motion respects the steering-rate limit).
+    pub fn with_steer(root: State, reversed: bool, steer: f64) -> Self {
+        let mut t = Self::new(root, reversed);
+        t.nodes[0].steer = steer;
+        t
+    }
+
+    /// A tree with one root node (steering 0).
     pub fn new(root: State, reversed: bool) -> Self {
         let mut t = Tree {
             nodes: Vec::new(),
@@ -327,11 +357,14 @@ impl Tree {
         };
         let l = checker_wheelbase(checker);
         let used = self.used[near];
+        // steering may change by at most max_steer_rate·δT from the parent's motion
+        let prev = self.nodes[near].steer;
+        let allowed = steering.allowed_mask(prev);
         let mut cands: Vec<(f64, usize, f64, State)> = steering
             .steers
             .iter()
             .enumerate()
-            .filter(|&(k, _)| k >= 64 || used & (1u64 << k) == 0)
+            .filter(|&(k, _)| k < 64 && allowed & (1u64 << k) != 0 && used & (1u64 << k) == 0)
             .map(|(k, &d)| {
                 let e = crate::vehicle::bicycle_step(&from, v, d, l, steering.dt);
                 let dist = (P::new(e.x, e.y) - sample).norm_squared();
@@ -360,9 +393,7 @@ impl Tree {
                     steer: d,
                     dt,
                 });
-                let n = steering.steers.len().min(64);
-                let full = if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
-                if self.used[near] & full == full {
+                if self.used[near] & allowed == allowed {
                     self.retire_if(near, |_| true);
                 }
                 return if target.contains(&e) {
@@ -372,7 +403,7 @@ impl Tree {
                 };
             }
         }
-        if self.used[near].count_ones() as usize >= steering.steers.len().min(64) {
+        if self.used[near] & allowed == allowed {
             self.retire_if(near, |_| true);
         } else {
             self.trapped(near);

@@ -1,7 +1,7 @@
 //! State and motion validity (OMPL's StateValidityChecker / MotionValidator).
 //!
 //! A state is valid when the ego footprint (oriented rectangle) stays inside the bounds,
-//! touches no curb (the boundary of the drivable area) and keeps a clearance of at least
+//! keeps `curb_margin` from every curb (the boundary of the drivable area) and keeps a clearance of at least
 //! r_s − w/2 from every *considered* obstacle, where r_s is the safety radius measured from
 //! the ego centre line. Geometry queries are parry2d's `distance`; candidate obstacles come
 //! from a uniform grid broad phase, so a query costs O(obstacles nearby), not O(all).
@@ -97,7 +97,7 @@ impl Checker {
                 shape: SharedShape::segment(a32, b32),
                 pose: Pose::IDENTITY,
                 hit: Hit::Curb,
-                margin: 0.0,
+                margin: problem.config.curb_margin as f32,
             });
         }
         // Grid broad phase: at most ~250k cells.

@@ -58,8 +58,12 @@ pub struct TrackerOutput {
     pub steer: f64,
     /// Speed command [m/s].
     pub speed: f64,
-    /// Signed cross-track error of the front axle, positive = left of the path [m].
+    /// Signed cross-track error of the rear axle (the ego reference point) to the planned
+    /// path, positive = left of the path [m].
     pub cross_track: f64,
+    /// Signed cross-track error of the front axle to the front-axle reference Stanley
+    /// tracks, positive = left [m].
+    pub front_cross_track: f64,
     /// Heading error at the front-axle projection, wrap(path − vehicle) [rad].
     pub heading_error: f64,
     /// Progress: arclength of the rear-axle projection [m].
@@ -78,6 +82,9 @@ pub struct Tracker {
     max_decel: f64,
     dt: f64,
     path: Option<ReferencePath>,
+    /// The path the front axle must follow for the rear axle to follow `path`.
+    front: Option<ReferencePath>,
+    wheelbase: f64,
     rear_hint: Option<usize>,
     front_hint: Option<usize>,
     progress_s: f64,
@@ -96,14 +103,28 @@ impl Tracker {
             max_decel: vehicle.max_decel,
             dt,
             path: None,
+            front: None,
+            wheelbase: vehicle.wheelbase,
             rear_hint: None,
             front_hint: None,
             progress_s: 0.0,
         })
     }
 
-    /// Replaces the reference path; projection hints and progress are reset.
+    /// Replaces the reference path (for the rear axle, the reference point of every ego
+    /// pose); projection hints and progress are reset. Stanley steers the *front* axle, so it
+    /// follows the path shifted forward by the wheelbase along the path heading: when the
+    /// front axle follows that, the rear axle follows the planned path instead of cutting
+    /// inside every curve by about L²/2R.
     pub fn set_path(&mut self, path: ReferencePath) {
+        let l = self.wheelbase;
+        let front_pts: Vec<P> = path
+            .points()
+            .iter()
+            .zip(path.headings())
+            .map(|(p, h)| P::new(p.x + l * h.cos(), p.y + l * h.sin()))
+            .collect();
+        self.front = ReferencePath::from_points(&front_pts);
         self.path = Some(path);
         self.rear_hint = None;
         self.front_hint = None;
@@ -143,6 +164,7 @@ impl Tracker {
                 steer: 0.0,
                 speed: (v - self.max_decel * self.dt).max(0.0),
                 cross_track: 0.0,
+                front_cross_track: 0.0,
                 heading_error: 0.0,
                 progress_s: 0.0,
                 mpc_status: MpcStatus::Fallback(FallbackReason::NoPath),
@@ -152,7 +174,9 @@ impl Tracker {
         let rear = path.project(P::new(state.x, state.y), self.rear_hint);
         self.rear_hint = Some(rear.index);
         self.progress_s = rear.s;
-        let st = self.stanley.steer_hinted(path, state, self.front_hint);
+        let st =
+            self.stanley
+                .steer_hinted(self.front.as_ref().unwrap_or(path), state, self.front_hint);
         self.front_hint = Some(st.index);
         let s_stop = if stop_at_end {
             path.length()
@@ -163,7 +187,8 @@ impl Tracker {
         TrackerOutput {
             steer: st.steer,
             speed: out.speed_cmd,
-            cross_track: st.cross_track,
+            cross_track: rear.cross_track,
+            front_cross_track: st.cross_track,
             heading_error: st.heading_error,
             progress_s: rear.s,
             mpc_status: out.status,

@@ -31,8 +31,10 @@ use super::TrackingError;
 
 /// Iteration limit of one QP solve.
 pub const MAX_ITER: u32 = 100;
-/// Wall-time limit of one QP solve [s].
-pub const TIME_LIMIT_S: f64 = 0.05;
+/// Wall-time limit of one QP solve [s]. Infinite on purpose: a wall-clock limit would make
+/// the commands (and so the trajectory) depend on machine load; the iteration limit bounds
+/// the solve instead.
+pub const TIME_LIMIT_S: f64 = f64::INFINITY;
 /// Quadratic penalty ρ2 on the stop-constraint slack [1/m²].
 pub const SLACK_QUADRATIC: f64 = 100.0;
 

@@ -279,6 +279,8 @@ pub struct PlannerConfig {
     pub ppm_obstacle_factor: f64,
     /// Collision-check resolution along an edge [m].
     pub check_resolution: f64,
+    /// Clearance the footprint keeps from curbs (road edges) [m].
+    pub curb_margin: f64,
     /// Distance at which two trees (or a tree and a goal point) are joined [m].
     pub connect_distance: f64,
     /// Sampling iterations of one sub-tree inside pRRT-Connect before giving that goal up.
@@ -301,6 +303,7 @@ impl Default for PlannerConfig {
             ppm_obstacle_band: 1.0,
             ppm_obstacle_factor: 0.1,
             check_resolution: 0.1,
+            curb_margin: 0.5,
             connect_distance: 1.0,
             subtree_iterations: 600,
         }

@@ -400,6 +400,7 @@ pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
             );
         }
         c.positive("check_resolution", p.check_resolution);
+        c.non_negative("curb_margin", p.curb_margin);
         c.positive("connect_distance", p.connect_distance);
         if p.subtree_iterations == 0 {
             c.fail_at("subtree_iterations", "must be at least 1".into());

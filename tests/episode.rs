@@ -1,0 +1,181 @@
+//! Closed-loop episodes: planner + Stanley/MPC + rapier.
+
+use prrtc::study::episode::{EpisodeConfig, Outcome, run_episode};
+use prrtc::study::output;
+use prrtc::world::World;
+
+fn shipped_worlds() -> Vec<World> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds");
+    let mut paths: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .collect();
+    paths.sort();
+    paths.iter().map(|p| World::load(p).unwrap()).collect()
+}
+
+#[test]
+fn every_shipped_world_is_reached_without_incident_at_defaults() {
+    for w in shipped_worlds() {
+        let cfg = EpisodeConfig::from_world(&w);
+        let r = run_episode(&w, &cfg);
+        let s = &r.summary;
+        assert_eq!(
+            s.outcome,
+            Outcome::Reached,
+            "{}: {:?}",
+            w.name,
+            s.collisions
+        );
+        assert!(s.collisions.is_empty(), "{}", w.name);
+        assert!(s.min_clearance_m > 0.0, "{}", w.name);
+        assert!(s.time_to_goal_s.unwrap() < w.spec.sim.time_limit);
+        assert!(!r.ticks.is_empty());
+    }
+}
+
+/// A road whose only passage beside a block is barely wider than the car.
+const SQUEEZE: &str = r#"(
+    name: "squeeze",
+    bounds: (min: (0.0, 0.0), max: (70.0, 10.0)),
+    roads: [Rect(min: (0.0, 0.0), max: (70.0, 10.0))],
+    start: (x: 5.0, y: 2.0, heading: 0.0),
+    destination: (x: 62.0, y: 2.0, heading: 0.0),
+    obstacles: [
+        (name: "barrier", kind: Block([(-6.0, -3.4), (6.0, -3.4), (6.0, 3.4), (-6.0, 3.4)]), pose: (x: 35.0, y: 6.6)),
+    ],
+    planner: (curb_margin: 0.2),
+    sim: (disturbances: (steer_noise: 0.04, steer_bias: 0.04, delay: true)),
+)"#;
+
+#[test]
+fn zero_margin_with_disturbances_collides_as_rapier_reports() {
+    let w = World::from_ron_str(SQUEEZE).unwrap();
+    let mut collided = 0;
+    for seed in 0..4 {
+        let cfg = EpisodeConfig {
+            safety_radius: w.spec.ego.width / 2.0, // r_s = w/2: no margin beside the car
+            seed,
+            ..EpisodeConfig::from_world(&w)
+        };
+        let r = run_episode(&w, &cfg);
+        if r.summary.outcome == Outcome::Collision {
+            collided += 1;
+            let i = &r.summary.collisions[0];
+            assert_eq!(i.obstacle, "barrier");
+            assert!(i.x > 20.0 && i.x < 45.0, "incident at x = {}", i.x);
+        }
+    }
+    assert!(collided >= 1, "no seed collided");
+}
+
+const BREAKDOWN: &str = r#"(
+    name: "breakdown",
+    bounds: (min: (0.0, 0.0), max: (90.0, 10.0)),
+    roads: [Rect(min: (0.0, 0.0), max: (90.0, 10.0))],
+    start: (x: 5.0, y: 2.5, heading: 0.0),
+    destination: (x: 82.0, y: 2.5, heading: 0.0),
+    obstacles: [
+        (name: "van", kind: Vehicle(length: 5.0, width: 2.0), pose: (x: 45.0, y: 2.5), appear_at: 3.0),
+    ],
+    sensing: (range: 30.0),
+)"#;
+
+#[test]
+fn a_vehicle_appearing_mid_route_triggers_a_replan_and_is_passed() {
+    let w = World::from_ron_str(BREAKDOWN).unwrap();
+    let r = run_episode(&w, &EpisodeConfig::from_world(&w));
+    let s = &r.summary;
+    assert_eq!(s.outcome, Outcome::Reached, "{:?}", s.collisions);
+    assert!(s.replans >= 1);
+    assert!(
+        s.replan_causes.iter().any(|c| c == "van"),
+        "{:?}",
+        s.replan_causes
+    );
+    // the car went around: beside the van its rear axle was off the lane centre line
+    let beside = r
+        .ticks
+        .iter()
+        .filter(|t| (t.x - 45.0).abs() < 2.0)
+        .map(|t| (t.y - 2.5).abs())
+        .fold(0.0, f64::max);
+    assert!(beside > 1.5, "max lateral offset beside the van {beside}");
+}
+
+#[test]
+fn same_world_and_seed_give_identical_outputs() {
+    let mut w = World::from_ron_str(BREAKDOWN).unwrap();
+    w.spec.sim.disturbances.steer_noise = 0.02;
+    w.spec.sim.disturbances.speed_noise = 0.1;
+    let cfg = EpisodeConfig {
+        seed: 11,
+        ..EpisodeConfig::from_world(&w)
+    };
+    let a = run_episode(&w, &cfg);
+    let b = run_episode(&w, &cfg);
+    assert_eq!(output::trajectory_csv(&a), output::trajectory_csv(&b));
+    let strip = |r: &prrtc::study::episode::EpisodeResult| {
+        let mut v = serde_json::to_value(&r.summary).unwrap();
+        v.as_object_mut().unwrap().remove("timing");
+        v
+    };
+    assert_eq!(strip(&a), strip(&b));
+    // and a different seed gives a different trajectory (disturbances are seeded)
+    let c = run_episode(&w, &EpisodeConfig { seed: 12, ..cfg });
+    assert_ne!(output::trajectory_csv(&a), output::trajectory_csv(&c));
+}
+
+#[test]
+fn outputs_are_written_complete() {
+    let w = World::from_ron_str(BREAKDOWN).unwrap();
+    let r = run_episode(&w, &EpisodeConfig::from_world(&w));
+    let dir = std::env::temp_dir().join(format!("prrtc-episode-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    output::write_episode(&dir, &w, &r).unwrap();
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    assert_eq!(csv.lines().count(), r.ticks.len() + 1);
+    assert!(csv.starts_with(
+        "t,x,y,heading,speed,steer,cmd_speed,cmd_steer,cross_track_error,clearance\n"
+    ));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for k in [
+        "world",
+        "planner",
+        "seed",
+        "safety_radius_m",
+        "outcome",
+        "time_to_goal_s",
+        "cross_track_error_max_m",
+        "cross_track_error_rms_m",
+        "min_clearance_m",
+        "collisions",
+        "replans",
+        "planning_iterations",
+        "path_length_m",
+        "driven_length_m",
+    ] {
+        assert!(json.get(k).is_some(), "summary.json lacks {k}");
+    }
+    for k in [
+        "planning_ms_total",
+        "planning_ms_max",
+        "mpc_solve_ms_median",
+        "mpc_solve_ms_max",
+        "wall_ms",
+    ] {
+        assert!(json["timing"].get(k).is_some(), "timing lacks {k}");
+    }
+    let svg = std::fs::read_to_string(dir.join("scene.svg")).unwrap();
+    assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"));
+    assert!(svg.trim_end().ends_with("</svg>"));
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
