@@ -235,6 +235,7 @@ pub fn run_episode(world: &World, cfg: &EpisodeConfig) -> EpisodeResult {
     let mut incidents: Vec<Incident> = Vec::new();
     let mut outcome = Outcome::Timeout;
     let mut time_to_goal = None;
+    let mut checked_clear: Option<Vec<Obstacle>> = None;
     let steps = (spec.sim.time_limit / dt).ceil() as usize;
     for _ in 0..steps {
         let ego = sim.ego();
@@ -252,12 +253,19 @@ pub fn run_episode(world: &World, cfg: &EpisodeConfig) -> EpisodeResult {
             .collect();
         // check the remaining path
         let mut need = tracker.path().is_none();
-        if !need
-            && let Some(name) =
-                remaining_hit(world, &tracker, &state, &obstacles, cfg.safety_radius)
-        {
-            need = true;
-            causes.push(name);
+        // The remaining path only shrinks as the car drives, so while the sensed obstacles
+        // are exactly those of the last clean check, the check cannot fail: skip it.
+        if !need && checked_clear.as_ref() != Some(&obstacles) {
+            match remaining_hit(world, &tracker, &state, &obstacles, cfg.safety_radius) {
+                Some(name) => {
+                    need = true;
+                    causes.push(name);
+                }
+                None => checked_clear = Some(obstacles.clone()),
+            }
+        }
+        if need {
+            checked_clear = None;
         }
         if need {
             let mut problem = Problem::new(world, state, obstacles.clone(), cfg.safety_radius);

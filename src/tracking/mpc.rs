@@ -272,6 +272,13 @@ impl Mpc {
             .presolve_enable(false)
             .max_iter(MAX_ITER)
             .time_limit(TIME_LIMIT_S)
+            // speeds to 1e-6 m/s are plenty for a 0.1 s actuator tick; clarabel's 1e-8
+            // defaults cost about 10 % more interior-point iterations (12.6 → 11.4 on the
+            // loop benchmark's path)
+            .tol_gap_abs(1e-6)
+            .tol_gap_rel(1e-6)
+            .tol_feas(1e-6)
+            .tol_ktratio(1e-5)
             .build()
             .map_err(|_| TrackingError::SolverSettings)?;
         Ok(Self {
