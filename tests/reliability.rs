@@ -1,0 +1,235 @@
+//! Reliability: bad inputs give clear errors, random inputs never panic or hang, outputs
+//! stay finite and within limits. Case counts are fixed so CI stays fast.
+
+use std::path::Path;
+
+use proptest::prelude::*;
+use prrtc::geometry::P;
+use prrtc::planning::validity::Checker;
+use prrtc::planning::{self, PlanStatus, Problem, polyline_states, tangent};
+use prrtc::sim::{Command, Sim};
+use prrtc::tracking::mpc::Mpc;
+use prrtc::world::{PlannerKind, World, WorldError};
+
+/// Every file in `tests/bad_worlds/` starts with `// expect: <text>`; loading it must fail
+/// with an error whose message contains that text and names the file.
+#[test]
+fn bad_world_corpus_gives_the_paired_errors() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad_worlds");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().is_none_or(|x| x != "ron") {
+            continue;
+        }
+        n += 1;
+        let text = std::fs::read_to_string(&path).unwrap();
+        let want = text
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("// expect: "))
+            .unwrap_or_else(|| panic!("{} has no `// expect:` line", path.display()))
+            .trim()
+            .to_string();
+        let err = World::load(&path).expect_err(&format!("{} loaded", path.display()));
+        let msg = err.to_string();
+        assert!(
+            msg.contains(&want),
+            "{}:\n  want {want:?}\n  got  {msg:?}",
+            path.display()
+        );
+        assert!(msg.starts_with(&path.display().to_string()), "{msg}");
+        // every message carries a line:column after the file name (except size/io errors)
+        let rest = &msg[path.display().to_string().len()..];
+        let loc: Vec<&str> = rest.trim_start_matches(':').splitn(3, ':').collect();
+        assert!(
+            loc.len() == 3 && loc[0].parse::<usize>().is_ok() && loc[1].parse::<usize>().is_ok(),
+            "no line:column in {msg}"
+        );
+    }
+    assert!(n >= 20, "corpus has only {n} files");
+}
+
+#[test]
+fn oversized_file_is_refused_with_a_clear_message() {
+    let text = format!("({})", " ".repeat(9 * 1024 * 1024));
+    let err = World::from_ron_named(&text, "big.ron").unwrap_err();
+    assert!(matches!(err, WorldError::TooLarge { .. }));
+    assert!(err.to_string().contains("over the"), "{err}");
+}
+
+#[test]
+fn missing_file_is_an_io_error_naming_it() {
+    let err = World::load("no/such/world.ron").unwrap_err();
+    assert!(
+        err.to_string()
+            .starts_with("no/such/world.ron: cannot read"),
+        "{err}"
+    );
+}
+
+fn shipped_texts() -> Vec<String> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds");
+    let mut v: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .collect();
+    v.sort();
+    v.iter()
+        .map(|p| std::fs::read_to_string(p).unwrap())
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Arbitrary bytes: `Ok` or a clear error, never a panic.
+    #[test]
+    fn loader_never_panics_on_arbitrary_text(bytes in proptest::collection::vec(any::<u8>(), 0..2048)) {
+        let text = String::from_utf8_lossy(&bytes);
+        let _ = World::from_ron_str(&text);
+    }
+
+    /// Mutations of the shipped worlds (byte replacements, deletions, insertions).
+    #[test]
+    fn loader_never_panics_on_mutated_worlds(
+        which in 0usize..64,
+        edits in proptest::collection::vec((any::<usize>(), 0u8..3, any::<u8>()), 1..8),
+    ) {
+        let texts = shipped_texts();
+        let mut b = texts[which % texts.len()].clone().into_bytes();
+        for (pos, op, byte) in edits {
+            if b.is_empty() { break; }
+            let i = pos % b.len();
+            match op {
+                0 => b[i] = byte,
+                1 => { b.remove(i); }
+                _ => b.insert(i, byte),
+            }
+        }
+        let text = String::from_utf8_lossy(&b);
+        if let Err(e) = World::from_ron_named(&text, "m.ron") {
+            prop_assert!(e.to_string().starts_with("m.ron"));
+        }
+    }
+
+    /// Tangent and intermediate-goal construction never returns a non-finite point.
+    #[test]
+    fn tangent_construction_is_finite(
+        sx in -1e4f64..1e4, sy in -1e4f64..1e4, dx in -1e4f64..1e4, dy in -1e4f64..1e4,
+        ox in -1e4f64..1e4, oy in -1e4f64..1e4, r in 0.0f64..50.0,
+    ) {
+        let (s, d, o) = (P::new(sx, sy), P::new(dx, dy), P::new(ox, oy));
+        for g in tangent::intermediate_goals(s, d, o, r) {
+            prop_assert!(g.x.is_finite() && g.y.is_finite());
+        }
+        if let Some(ts) = tangent::tangent_points(s, o, r) {
+            for t in ts { prop_assert!(t.x.is_finite() && t.y.is_finite()); }
+        }
+    }
+}
+
+/// A random open-field world with a few obstacles.
+fn random_world(obstacles: &[(f64, f64, f64, u8)]) -> Option<World> {
+    let mut obs = String::new();
+    for (k, &(x, y, size, kind)) in obstacles.iter().enumerate() {
+        let shape = match kind % 3 {
+            0 => format!(
+                "Vehicle(length: {:.2}, width: {:.2})",
+                2.0 + size,
+                1.0 + size / 2.0
+            ),
+            1 => format!("Pothole(Circle(radius: {:.2}))", 0.3 + size / 3.0),
+            _ => format!(
+                "Block([(-{s:.2}, -{s:.2}), ({s:.2}, -{s:.2}), ({s:.2}, {s:.2}), (-{s:.2}, {s:.2})])",
+                s = 0.5 + size / 2.0
+            ),
+        };
+        obs.push_str(&format!(
+            "(name: \"o{k}\", kind: {shape}, pose: (x: {x:.2}, y: {y:.2}, heading: {:.2})),\n",
+            size
+        ));
+    }
+    let text = format!(
+        "(bounds: (min: (0.0, 0.0), max: (60.0, 30.0)),
+          roads: [Rect(min: (0.0, 0.0), max: (60.0, 30.0))],
+          start: (x: 4.0, y: 15.0, heading: 0.0),
+          destination: (x: 55.0, y: 15.0),
+          obstacles: [{obs}],
+          planner: (max_iterations: 1500))"
+    );
+    World::from_ron_str(&text).ok()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Every planner returns a path valid at 4x finer resolution, or `NoPath` within its
+    /// budget; it never panics.
+    #[test]
+    fn planners_return_valid_paths_or_no_path(
+        obstacles in proptest::collection::vec((10.0f64..50.0, 2.0f64..28.0, 0.0f64..3.0, any::<u8>()), 0..8),
+        seed in any::<u64>(),
+    ) {
+        let Some(w) = random_world(&obstacles) else { return Ok(()) };
+        let problem = Problem::at_start(&w);
+        let all: Vec<usize> = (0..problem.obstacles.len()).collect();
+        let fine = Checker::with_resolution(&problem, &all, problem.config.check_resolution / 4.0);
+        for kind in PlannerKind::ALL {
+            let sol = planning::plan(kind, &problem, seed);
+            prop_assert!(sol.stats.iterations <= problem.config.max_iterations);
+            match sol.status {
+                PlanStatus::Solved => {
+                    for s in polyline_states(&sol.smoothed, 1.0, &fine) {
+                        prop_assert!(fine.valid(&s), "{} smoothed path invalid at {:?}", kind.name(), s);
+                    }
+                }
+                PlanStatus::NoPath | PlanStatus::InvalidGoal | PlanStatus::InvalidStart => {}
+            }
+        }
+    }
+
+    /// The simulation never produces a non-finite state, whatever the commands.
+    #[test]
+    fn sim_state_stays_finite(cmds in proptest::collection::vec((prop_oneof![-2.0f64..2.0, Just(f64::NAN), Just(f64::INFINITY)], prop_oneof![-5.0f64..10.0, Just(f64::NAN), Just(f64::NEG_INFINITY)]), 1..200)) {
+        let w = World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/open_field.ron")).unwrap();
+        let mut sim = Sim::new(&w, 3);
+        let v = w.spec.ego;
+        for (steer, speed) in cmds {
+            let r = sim.step(Command { steer, speed });
+            let e = r.ego;
+            prop_assert!(e.x.is_finite() && e.y.is_finite() && e.heading.is_finite());
+            prop_assert!(e.speed.is_finite() && e.steer.is_finite());
+            prop_assert!(e.speed >= 0.0 && e.speed <= v.max_speed + 1e-9);
+            prop_assert!(e.steer.abs() <= v.max_steer + 1e-9);
+        }
+    }
+
+    /// The MPC never commands a speed outside [0, v_max] nor a change beyond its limits.
+    #[test]
+    fn mpc_commands_stay_within_limits(
+        s_now in -5.0f64..80.0, v_now in prop_oneof![-1.0f64..6.0, Just(f64::NAN)],
+        s_stop in prop_oneof![0.0f64..80.0, Just(f64::INFINITY)], bend in -0.3f64..0.3,
+    ) {
+        let w = World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/open_field.ron")).unwrap();
+        let v = w.spec.ego;
+        let pts: Vec<P> = (0..=60).map(|i| {
+            let x = i as f64;
+            P::new(x, bend * x * x / 10.0)
+        }).collect();
+        let path = prrtc::path::ReferencePath::from_points(&pts).unwrap();
+        let mut mpc = Mpc::new(&w.spec.tracker, &v, 0.1).unwrap();
+        let out = mpc.solve(&path, s_now, v_now, s_stop);
+        prop_assert!(out.speed_cmd.is_finite());
+        prop_assert!(out.speed_cmd >= 0.0 && out.speed_cmd <= v.max_speed + 1e-9);
+        let v0 = if v_now.is_finite() { v_now.clamp(0.0, v.max_speed) } else { 0.0 };
+        let mut prev = v0;
+        for &u in &out.speeds {
+            prop_assert!(u >= -1e-9 && u <= v.max_speed + 1e-9);
+            prop_assert!(u - prev <= v.max_accel * 0.1 + 1e-6, "accel {} -> {}", prev, u);
+            prop_assert!(prev - u <= v.max_decel * 0.1 + 1e-6, "decel {} -> {}", prev, u);
+            prev = u;
+        }
+    }
+}
