@@ -233,3 +233,130 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn ten_kilometre_world_loads_and_plans() {
+    let text = "(bounds: (min: (0.0, 0.0), max: (10000.0, 10000.0)),
+        roads: [Rect(min: (0.0, 4990.0), max: (10000.0, 5010.0))],
+        start: (x: 100.0, y: 5000.0), destination: (x: 160.0, y: 5000.0))";
+    let w = World::from_ron_str(text).unwrap();
+    let sol = planning::plan(PlannerKind::Prrtc, &Problem::at_start(&w), 0);
+    assert_eq!(sol.status, PlanStatus::Solved);
+}
+
+#[test]
+fn coordinates_near_ten_million_metres_keep_working() {
+    let text = "(bounds: (min: (9999900.0, -50.0), max: (10000000.0, 50.0)),
+        roads: [Rect(min: (9999900.0, -10.0), max: (10000000.0, 10.0))],
+        start: (x: 9999910.0, y: 0.0), destination: (x: 9999980.0, y: 0.0),
+        obstacles: [(name: \"van\", kind: Vehicle(length: 4.5, width: 1.8), pose: (x: 9999945.0, y: 0.0))])";
+    let w = World::from_ron_str(text).unwrap();
+    let r = prrtc::study::episode::run_episode(
+        &w,
+        &prrtc::study::episode::EpisodeConfig::from_world(&w),
+    );
+    assert_eq!(
+        r.summary.outcome,
+        prrtc::study::episode::Outcome::Reached,
+        "{:?}",
+        r.summary.collisions
+    );
+}
+
+#[test]
+fn ten_thousand_obstacles_load_and_run_with_bounded_sensing() {
+    let mut obs = String::new();
+    for k in 0..10_000 {
+        // potholes in a grid far from the driving corridor y ∈ [0, 20]
+        let x = (k % 100) as f64 * 10.0 + 5.0;
+        let y = 100.0 + (k / 100) as f64 * 10.0;
+        obs.push_str(&format!(
+            "(name: \"p{k}\", kind: Pothole(Circle(radius: 0.5)), pose: (x: {x}, y: {y})),"
+        ));
+    }
+    let text = format!(
+        "(bounds: (min: (0.0, 0.0), max: (1000.0, 1100.0)),
+          roads: [Rect(min: (0.0, 0.0), max: (1000.0, 1100.0))],
+          start: (x: 5.0, y: 10.0), destination: (x: 60.0, y: 10.0),
+          obstacles: [{obs}], sensing: (range: 30.0), sim: (time_limit: 40.0))"
+    );
+    let w = World::from_ron_str(&text).unwrap();
+    assert_eq!(w.spec.obstacles.len(), 10_000);
+    let mut sim = Sim::new(&w, 0);
+    // sensing returns only the obstacles in range (none near the corridor start)
+    assert!(sim.detected_obstacles().len() < 50);
+    sim.step(Command {
+        steer: 0.0,
+        speed: 1.0,
+    });
+    let r = prrtc::study::episode::run_episode(
+        &w,
+        &prrtc::study::episode::EpisodeConfig::from_world(&w),
+    );
+    assert_eq!(r.summary.outcome, prrtc::study::episode::Outcome::Reached);
+}
+
+#[test]
+fn touching_and_overlapping_obstacles_are_accepted() {
+    let text = "(bounds: (min: (0.0, 0.0), max: (60.0, 20.0)),
+        roads: [Rect(min: (0.0, 0.0), max: (60.0, 20.0))],
+        start: (x: 5.0, y: 10.0), destination: (x: 55.0, y: 10.0),
+        obstacles: [
+            (name: \"a\", kind: Vehicle(length: 4.0, width: 2.0), pose: (x: 30.0, y: 4.0)),
+            (name: \"b\", kind: Vehicle(length: 4.0, width: 2.0), pose: (x: 34.0, y: 4.0)),
+            (name: \"c\", kind: Pothole(Circle(radius: 1.0)), pose: (x: 31.0, y: 4.5)),
+        ])";
+    let w = World::from_ron_str(text).unwrap();
+    let r = prrtc::study::episode::run_episode(
+        &w,
+        &prrtc::study::episode::EpisodeConfig::from_world(&w),
+    );
+    assert_eq!(r.summary.outcome, prrtc::study::episode::Outcome::Reached);
+}
+
+#[test]
+fn walled_off_destination_ends_the_episode_as_no_path() {
+    let text = "(bounds: (min: (0.0, 0.0), max: (60.0, 10.0)),
+        roads: [Rect(min: (0.0, 0.0), max: (60.0, 10.0))],
+        start: (x: 5.0, y: 5.0), destination: (x: 50.0, y: 5.0),
+        obstacles: [(name: \"wall\", kind: Block([(-0.5, -6.0), (0.5, -6.0), (0.5, 6.0), (-0.5, 6.0)]), pose: (x: 30.0, y: 5.0))],
+        planner: (max_iterations: 800))";
+    let w = World::from_ron_str(text).unwrap();
+    let r = prrtc::study::episode::run_episode(
+        &w,
+        &prrtc::study::episode::EpisodeConfig::from_world(&w),
+    );
+    assert_eq!(r.summary.outcome, prrtc::study::episode::Outcome::NoPath);
+    assert!(r.summary.collisions.is_empty());
+}
+
+#[test]
+fn failed_output_write_leaves_previous_results_intact() {
+    let w = World::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/open_field.ron"
+    ))
+    .unwrap();
+    let r = prrtc::study::episode::run_episode(
+        &w,
+        &prrtc::study::episode::EpisodeConfig::from_world(&w),
+    );
+    let dir = std::env::temp_dir().join(format!("prrtc-safe-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    prrtc::study::output::write_episode(&dir, &w, &r).unwrap();
+    let before = std::fs::read(dir.join("summary.json")).unwrap();
+    // make the staging of one file fail: a directory where its temporary file would go
+    let blocker = dir.join(format!(".scene.svg.{}.tmp", std::process::id()));
+    std::fs::create_dir(&blocker).unwrap();
+    let mut r2 = r;
+    r2.summary.seed = 999;
+    assert!(prrtc::study::output::write_episode(&dir, &w, &r2).is_err());
+    assert_eq!(std::fs::read(dir.join("summary.json")).unwrap(), before);
+    let stray: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp") && e.path() != blocker)
+        .collect();
+    assert!(stray.is_empty(), "{stray:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

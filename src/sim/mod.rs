@@ -172,6 +172,9 @@ struct Present {
 
 /// The simulator. See the module documentation.
 pub struct Sim {
+    /// World point that is rapier's (0, 0): the centre of the bounds. rapier works in f32;
+    /// relative coordinates keep millimetre precision on maps far from the world origin.
+    origin: (f64, f64),
     world: World,
     pw: PhysicsWorld,
     dt: f64,
@@ -197,6 +200,13 @@ impl std::fmt::Debug for Sim {
             .field("ego", &self.ego)
             .field("incidents", &self.incidents.len())
             .finish()
+    }
+}
+
+impl Sim {
+    /// A world point in rapier's frame (relative to `origin`).
+    fn at(&self, x: f64, y: f64) -> Vector {
+        v2(x - self.origin.0, y - self.origin.1)
     }
 }
 
@@ -278,11 +288,17 @@ impl Sim {
             speed: finite_or(start.speed, 0.0).clamp(0.0, p.max_speed.max(0.0)),
             steer: 0.0,
         };
+        let b = world.spec.bounds;
+        let origin = (
+            finite_or((b.min.0 + b.max.0) / 2.0, 0.0),
+            finite_or((b.min.1 + b.max.1) / 2.0, 0.0),
+        );
+        let at = |x: f64, y: f64| v2(x - origin.0, y - origin.1);
         let (cx, cy) = p.footprint_centre(ego.x, ego.y, ego.heading);
         // look ahead twice the largest travel of a tick (rotation moves the corners too)
         let soft_ccd = finite_or(2.0 * p.max_speed.abs() * dt, 1.0).clamp(0.1, 50.0);
         let body = RigidBodyBuilder::dynamic()
-            .translation(v2(cx, cy))
+            .translation(at(cx, cy))
             .rotation(ego.heading as f32)
             .can_sleep(false)
             .ccd_enabled(true)
@@ -296,7 +312,7 @@ impl Sim {
 
         for (a, b) in &world.curbs {
             pw.insert_collider(
-                ColliderBuilder::segment(v2(a.x, a.y), v2(b.x, b.y)).user_data(TAG_CURB),
+                ColliderBuilder::segment(at(a.x, a.y), at(b.x, b.y)).user_data(TAG_CURB),
                 None,
             );
         }
@@ -305,6 +321,7 @@ impl Sim {
         let (ftx, _frx) = channel();
         let (stx, _srx) = channel();
         let mut sim = Sim {
+            origin,
             world: world.clone(),
             pw,
             dt,
@@ -343,7 +360,7 @@ impl Sim {
             } else {
                 RigidBodyBuilder::fixed()
             }
-            .translation(v2(pose.x, pose.y))
+            .translation(self.at(pose.x, pose.y))
             .rotation(pose.heading as f32);
             let tag = TAG_OBSTACLE | i as u128;
             let (body, collider) = self
@@ -471,7 +488,10 @@ impl Sim {
         let (tcx, tcy) = p.footprint_centre(target.x, target.y, target.heading);
         if let Some(rb) = self.pw.bodies.get_mut(self.ego_body) {
             let pos = *rb.position();
-            let (px, py) = (pos.translation.x as f64, pos.translation.y as f64);
+            let (px, py) = (
+                pos.translation.x as f64 + self.origin.0,
+                pos.translation.y as f64 + self.origin.1,
+            );
             let dpsi = wrap_angle(target.heading - pos.rotation.angle() as f64);
             rb.set_linvel(v2((tcx - px) / dt, (tcy - py) / dt), true);
             rb.set_angvel((dpsi / dt) as f32, true);
@@ -486,7 +506,8 @@ impl Sim {
             }
             let pose = self.world.spec.obstacles[i].pose_at(t_next);
             if let Some(rb) = self.pw.bodies.get_mut(pr.body) {
-                rb.set_next_kinematic_position(RPose::new(v2(pose.x, pose.y), pose.heading as f32));
+                let p = v2(pose.x - self.origin.0, pose.y - self.origin.1);
+                rb.set_next_kinematic_position(RPose::new(p, pose.heading as f32));
             }
         }
 
@@ -498,7 +519,10 @@ impl Sim {
         if let Some(rb) = self.pw.bodies.get_mut(self.ego_body) {
             let pos = *rb.position();
             let psi = pos.rotation.angle() as f64;
-            let (cx, cy) = (pos.translation.x as f64, pos.translation.y as f64);
+            let (cx, cy) = (
+                pos.translation.x as f64 + self.origin.0,
+                pos.translation.y as f64 + self.origin.1,
+            );
             let c = p.centre_offset();
             let (rx, ry) = (cx - c * psi.cos(), cy - c * psi.sin());
             let dpos = ((rx - target.x).powi(2) + (ry - target.y).powi(2)).sqrt();
@@ -511,7 +535,8 @@ impl Sim {
                     speed,
                     steer,
                 };
-                rb.set_position(RPose::new(v2(tcx, tcy), target.heading as f32), true);
+                let c = v2(tcx - self.origin.0, tcy - self.origin.1);
+                rb.set_position(RPose::new(c, target.heading as f32), true);
             } else {
                 let lv = rb.linvel();
                 let fwd = lv.x as f64 * psi.cos() + lv.y as f64 * psi.sin();
@@ -586,7 +611,7 @@ impl Sim {
         let filter = QueryFilter::default().exclude_rigid_body(self.ego_body);
         let qp = self.pw.query_pipeline_with_filter(filter);
         let mut idx: Vec<usize> = qp
-            .intersect_shape(RPose::new(v2(self.ego.x, self.ego.y), 0.0), &ball)
+            .intersect_shape(RPose::new(self.at(self.ego.x, self.ego.y), 0.0), &ball)
             .filter_map(|(h, _)| self.collider_obstacle.get(&h).copied())
             .collect();
         idx.sort_unstable();

@@ -129,15 +129,40 @@ pub fn scene(world: &World, r: &EpisodeResult) -> crate::render::Scene {
     sc
 }
 
-/// Writes the three files into `dir` (created if needed). Each file is complete or absent.
+/// Writes the three files into `dir` (created if needed). All three are first written to
+/// temporary files; only when every one is complete are they renamed into place, so a
+/// failing run never leaves a mix of new and old results.
 pub fn write_episode(dir: &Path, world: &World, r: &EpisodeResult) -> Result<(), OutputError> {
     std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
         path: dir.to_path_buf(),
         source,
     })?;
     let json = serde_json::to_string_pretty(&r.summary)?;
-    write_atomic(&dir.join("trajectory.csv"), trajectory_csv(r).as_bytes())?;
-    write_atomic(&dir.join("scene.svg"), scene(world, r).to_svg().as_bytes())?;
-    write_atomic(&dir.join("summary.json"), format!("{json}\n").as_bytes())?;
+    let files: [(&str, Vec<u8>); 3] = [
+        ("trajectory.csv", trajectory_csv(r).into_bytes()),
+        ("scene.svg", scene(world, r).to_svg().into_bytes()),
+        ("summary.json", format!("{json}\n").into_bytes()),
+    ];
+    let mut staged: Vec<(PathBuf, PathBuf)> = Vec::new();
+    for (name, bytes) in &files {
+        let path = dir.join(name);
+        let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+        let res = (|| {
+            let mut f = std::fs::File::create(&tmp)?;
+            f.write_all(bytes)?;
+            f.sync_all()
+        })();
+        if let Err(source) = res {
+            let _ = std::fs::remove_file(&tmp);
+            for (t, _) in &staged {
+                let _ = std::fs::remove_file(t);
+            }
+            return Err(OutputError::Io { path, source });
+        }
+        staged.push((tmp, path));
+    }
+    for (tmp, path) in staged {
+        std::fs::rename(&tmp, &path).map_err(|source| OutputError::Io { path, source })?;
+    }
     Ok(())
 }

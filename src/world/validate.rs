@@ -405,18 +405,6 @@ pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
         if p.subtree_iterations == 0 {
             c.fail_at("subtree_iterations", "must be at least 1".into());
         }
-        if bounds_ok && p.ppm_cell.is_finite() && p.ppm_cell > 0.0 {
-            let cells = ((b.max.0 - b.min.0) / p.ppm_cell).ceil()
-                * ((b.max.1 - b.min.1) / p.ppm_cell).ceil();
-            if cells > 16.0e6 {
-                c.fail_at(
-                    "ppm_cell",
-                    format!(
-                        "gives {cells:.0} probability-map cells over the bounds, at most 16e6 allowed; use a larger cell"
-                    ),
-                );
-            }
-        }
     });
     // tracker
     c.field("tracker", |c| {
