@@ -209,6 +209,16 @@ impl Sampler {
     }
 }
 
+/// Per-cell PPM inputs of one planning call, by row-major cell index (`None`: not yet
+/// computed).
+#[derive(Default)]
+struct PpmCache {
+    /// Whether the cell centre lies on a road polygon.
+    drivable: Vec<Option<bool>>,
+    /// Per obstacle index, its signed distance at each drivable cell centre [m].
+    dist: Vec<Vec<Option<f64>>>,
+}
+
 /// State shared by one planning call: budget, RNG, trees grown.
 pub(crate) struct Run<'a> {
     pub problem: &'a Problem,
@@ -219,6 +229,7 @@ pub(crate) struct Run<'a> {
     pub trees: Vec<TreeRecord>,
     pub tree_sizes: Vec<usize>,
     pub trace: PrrtcTrace,
+    ppm_cache: PpmCache,
     started: Instant,
     deadline: Option<f64>,
 }
@@ -234,6 +245,7 @@ impl<'a> Run<'a> {
             trees: Vec::new(),
             tree_sizes: Vec::new(),
             trace: PrrtcTrace::default(),
+            ppm_cache: PpmCache::default(),
             started: Instant::now(),
             deadline: problem.config.max_time_ms.map(|ms| ms / 1000.0),
         }
@@ -265,7 +277,7 @@ impl<'a> Run<'a> {
     }
 
     /// A sampler toward `goal` over the obstacles in `considered`.
-    pub(crate) fn sampler(&self, goal: P, considered: &[usize], biased: bool) -> Sampler {
+    pub(crate) fn sampler(&mut self, goal: P, considered: &[usize], biased: bool) -> Sampler {
         let p = self.problem;
         let c = p.config;
         let (min, max) = p.bounds;
@@ -279,16 +291,41 @@ impl<'a> Run<'a> {
             band: c.ppm_obstacle_band,
             factor: c.ppm_obstacle_factor,
         };
-        let roads = &p.roads;
-        let drivable = |q: &P| roads.iter().any(|r| crate::geometry::convex_contains(r, q));
-        let dist = |q: &P| {
-            considered
-                .iter()
-                .filter_map(|&i| p.obstacles.get(i))
-                .map(|o| o.shape.signed_distance(q))
-                .fold(f64::INFINITY, f64::min)
+        // Per-cell values depend on the cell only (every map of a run has the same grid),
+        // so they are computed once per run: whether the centre is drivable, and each
+        // obstacle's signed distance at drivable centres.
+        let cache = &mut self.ppm_cache;
+        for &i in considered {
+            if i < p.obstacles.len() && cache.dist.len() <= i {
+                cache.dist.resize_with(i + 1, Vec::new);
+            }
+        }
+        let mut cell = |k: usize, q: &P| -> Option<f64> {
+            if cache.drivable.len() <= k {
+                cache.drivable.resize(k + 1, None);
+            }
+            let on_road = *cache.drivable[k].get_or_insert_with(|| {
+                p.roads
+                    .iter()
+                    .any(|r| crate::geometry::convex_contains(r, q))
+            });
+            if !on_road {
+                return None;
+            }
+            let mut d = f64::INFINITY;
+            for &i in considered {
+                let Some(o) = p.obstacles.get(i) else {
+                    continue;
+                };
+                let col = &mut cache.dist[i];
+                if col.len() <= k {
+                    col.resize(k + 1, None);
+                }
+                d = d.min(*col[k].get_or_insert_with(|| o.shape.signed_distance(q)));
+            }
+            Some(d)
         };
-        let map = ppm::Ppm::build(params, &drivable, &dist);
+        let map = ppm::Ppm::build_cells(params, &mut cell);
         if biased {
             Sampler::Ppm(map)
         } else {

@@ -128,6 +128,19 @@ impl Ppm {
         drivable: &dyn Fn(&P) -> bool,
         obstacle_distance: &dyn Fn(&P) -> f64,
     ) -> Ppm {
+        Self::build_cells(params, &mut |_, c| {
+            drivable(c).then(|| obstacle_distance(c))
+        })
+    }
+
+    /// [`Ppm::build`] with both callbacks in one: `cell(i, c)` gets the row-major cell index
+    /// `i = iy·nx + ix` (see [`Ppm::dims`]) and the cell centre `c` [m], and returns
+    /// `None` when `c` is not drivable, else the signed obstacle distance at `c`. Callers can
+    /// cache per-cell values by index across maps with the same bounds and cell size.
+    pub fn build_cells(
+        params: PpmParams,
+        cell_fn: &mut dyn FnMut(usize, &P) -> Option<f64>,
+    ) -> Ppm {
         let mut ppm = Ppm {
             min: params.min,
             goal: params.goal,
@@ -181,10 +194,9 @@ impl Ppm {
                     min.x + (ix as f64 + 0.5) * cw,
                     min.y + (iy as f64 + 0.5) * ch,
                 );
-                if !drivable(&c) {
+                let Some(d) = cell_fn(iy * nx + ix, &c) else {
                     continue;
-                }
-                let d = obstacle_distance(&c);
+                };
                 // NaN is treated as inside.
                 if d.is_nan() || d <= 0.0 {
                     continue;

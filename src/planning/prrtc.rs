@@ -187,10 +187,10 @@ impl Ctx<'_> {
         );
         let leaf1 = r1?;
         let leaf1_state = t1.nodes()[leaf1].state;
-        // the destination tree grows (reversed) toward the same intermediate goal
-        let s2 = run.sampler(g, cons, true);
+        // the destination tree grows (reversed) toward the same intermediate goal, sampling
+        // the same map (a sampler is immutable, and rebuilding it would give the same one)
         let mut t2 = Tree::new(goal_root, true);
-        let mut r2 = run.grow(&mut t2, checker, &s2, &t1_target, sub);
+        let mut r2 = run.grow(&mut t2, checker, &s1, &t1_target, sub);
         if let Some(l2) = r2 {
             let s2 = t2.nodes()[l2].state;
             let close = ((s2.x - leaf1_state.x).powi(2) + (s2.y - leaf1_state.y).powi(2)).sqrt()

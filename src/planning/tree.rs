@@ -99,6 +99,8 @@ pub struct Tree {
     used: Vec<u64>,
     /// Nodes still in the kd-tree.
     live: usize,
+    /// Reused buffer for the states of the motion being checked.
+    scratch: Vec<State>,
     /// Grown backwards from the destination.
     pub reversed: bool,
 }
@@ -112,6 +114,7 @@ impl Tree {
             keys: Vec::new(),
             used: Vec::new(),
             live: 0,
+            scratch: Vec::new(),
             reversed,
         };
         t.push(Node {
@@ -346,8 +349,19 @@ impl Tree {
             if k < 64 {
                 self.used[near] |= 1u64 << k;
             }
-            let states = checker.arc_states(&from, v, d, steering.dt);
-            if states.iter().all(|q| checker.valid(q)) {
+            // the arc's states, checked as they are generated (stops at the first invalid)
+            let states = &mut self.scratch;
+            states.clear();
+            let mut ok = true;
+            for (q, sc) in checker.arc_iter(&from, v, d, steering.dt) {
+                if !checker.valid_sc(&q, sc) {
+                    ok = false;
+                    break;
+                }
+                states.push(q);
+            }
+            if ok {
+                let states = &self.scratch;
                 // cut the motion short where it first enters the target
                 let n = states.len();
                 let (e, dt) = match states.iter().position(|q| target.contains(q)) {

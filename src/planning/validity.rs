@@ -23,7 +23,7 @@ use parry2d::shape::SharedShape;
 
 use super::problem::Problem;
 use crate::geometry::{P, Shape};
-use crate::vehicle::{State, VehicleParams, bicycle_step};
+use crate::vehicle::{State, VehicleParams};
 
 /// What a footprint hit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -41,6 +41,178 @@ struct Entry {
     pose: Pose,
     hit: Hit,
     margin: f32,
+    /// The same geometry in f64 (origin-relative), for the conservative pre-test.
+    geom: Geom,
+    /// Its bounding box (origin-relative) [m].
+    lo: [f64; 2],
+    hi: [f64; 2],
+}
+
+/// An entry's parry geometry converted to f64, origin-relative: what [`Checker::hit`]'s
+/// exact pre-test measures before (rarely) asking parry.
+enum Geom {
+    Poly(Vec<[f64; 2]>),
+    Seg([f64; 2], [f64; 2]),
+    Ball([f64; 2], f64),
+}
+
+impl Geom {
+    /// From a parry shape and pose, as parry sees them (f32 values widened to f64).
+    fn of(shape: &SharedShape, pose: &Pose) -> Geom {
+        let (t, r) = (pose.translation, pose.rotation);
+        let world = |v: Vector| {
+            let (c, s) = (r.re as f64, r.im as f64);
+            let (x, y) = (v.x as f64, v.y as f64);
+            [t.x as f64 + c * x - s * y, t.y as f64 + s * x + c * y]
+        };
+        if let Some(b) = shape.as_ball() {
+            Geom::Ball(world(Vector::ZERO), b.radius as f64)
+        } else if let Some(sg) = shape.as_segment() {
+            Geom::Seg(world(sg.a), world(sg.b))
+        } else if let Some(cp) = shape.as_convex_polygon() {
+            Geom::Poly(cp.points().iter().map(|&v| world(v)).collect())
+        } else {
+            // Unknown shape: an empty polygon makes the pre-test defer to parry.
+            Geom::Poly(Vec::new())
+        }
+    }
+
+    fn aabb(&self) -> ([f64; 2], [f64; 2]) {
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        let mut add = |p: &[f64; 2], r: f64| {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k] - r);
+                hi[k] = hi[k].max(p[k] + r);
+            }
+        };
+        match self {
+            Geom::Poly(v) => v.iter().for_each(|p| add(p, 0.0)),
+            Geom::Seg(a, b) => {
+                add(a, 0.0);
+                add(b, 0.0);
+            }
+            Geom::Ball(c, r) => add(c, *r),
+        }
+        (lo, hi)
+    }
+
+    /// Euclidean distance from the rectangle `rect` (4 corners, in order) to this geometry,
+    /// 0 when they overlap; `None` when the pre-test cannot tell (unknown shape).
+    fn distance_to_rect(&self, rect: &[[f64; 2]; 4]) -> Option<f64> {
+        match self {
+            Geom::Ball(c, r) => Some((point_polygon_distance(c, rect) - r).max(0.0)),
+            Geom::Seg(a, b) => Some(convex_distance(rect, &[*a, *b])),
+            Geom::Poly(v) if v.len() >= 3 => Some(convex_distance(rect, v)),
+            Geom::Poly(_) => None,
+        }
+    }
+}
+
+/// Slack of the pre-test [m]: far more than the f32 rounding of parry's geometry.
+const PRETEST_ABS: f64 = 1e-3;
+/// Relative slack of the pre-test: parry's GJK stops once its upper bound is within
+/// √(10·ε_f32) ≈ 1.1e-3 of the distance, so parry may report up to that much more.
+const PRETEST_REL: f64 = 1e-2;
+/// Whether every pre-test decision is cross-checked against parry (debug builds).
+const VERIFY_PRETEST: bool = cfg!(debug_assertions);
+
+fn sub(a: &[f64; 2], b: &[f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+/// Squared distance from `p` to the segment `a`–`b`.
+fn point_segment_distance_sq(p: &[f64; 2], a: &[f64; 2], b: &[f64; 2]) -> f64 {
+    let ab = sub(b, a);
+    let ap = sub(p, a);
+    let l2 = ab[0] * ab[0] + ab[1] * ab[1];
+    let t = if l2 > 0.0 {
+        ((ap[0] * ab[0] + ap[1] * ab[1]) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let d = [ap[0] - t * ab[0], ap[1] - t * ab[1]];
+    d[0] * d[0] + d[1] * d[1]
+}
+
+/// Distance from `p` to the convex polygon `poly` (0 inside).
+fn point_polygon_distance(p: &[f64; 2], poly: &[[f64; 2]]) -> f64 {
+    if convex_overlap(&[*p], poly) {
+        return 0.0;
+    }
+    edges(poly)
+        .map(|(a, b)| point_segment_distance_sq(p, &a, &b))
+        .fold(f64::INFINITY, f64::min)
+        .sqrt()
+}
+
+/// Whether two convex point sets (polygons, segments or points; vertices in order) overlap:
+/// no edge normal of either separates them.
+fn convex_overlap(a: &[[f64; 2]], b: &[[f64; 2]]) -> bool {
+    fn separated(axes_of: &[[f64; 2]], a: &[[f64; 2]], b: &[[f64; 2]]) -> bool {
+        let n = axes_of.len();
+        if n < 2 {
+            return false;
+        }
+        let edges = if n == 2 { 1 } else { n };
+        (0..edges).any(|i| {
+            let e = sub(&axes_of[(i + 1) % n], &axes_of[i]);
+            let ax = [-e[1], e[0]];
+            let proj = |pts: &[[f64; 2]]| {
+                pts.iter()
+                    .map(|p| p[0] * ax[0] + p[1] * ax[1])
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                        (lo.min(v), hi.max(v))
+                    })
+            };
+            let (a0, a1) = proj(a);
+            let (b0, b1) = proj(b);
+            a1 < b0 || b1 < a0
+        })
+    }
+    !separated(a, a, b) && !separated(b, a, b)
+}
+
+/// The edges of a convex point set in order (one for a segment).
+fn edges(v: &[[f64; 2]]) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
+    let n = v.len();
+    let m = if n == 2 { 1 } else { n };
+    (0..m).map(move |i| (v[i], v[(i + 1) % n]))
+}
+
+/// Distance between two convex point sets in order (0 when they overlap).
+fn convex_distance(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
+    if convex_overlap(a, b) {
+        return 0.0;
+    }
+    let mut d = f64::INFINITY;
+    for (p, q) in edges(b) {
+        for c in a {
+            d = d.min(point_segment_distance_sq(c, &p, &q));
+        }
+    }
+    for (p, q) in edges(a) {
+        for c in b {
+            d = d.min(point_segment_distance_sq(c, &p, &q));
+        }
+    }
+    d.sqrt()
+}
+
+impl Entry {
+    fn new(shape: SharedShape, pose: Pose, hit: Hit, margin: f32) -> Self {
+        let geom = Geom::of(&shape, &pose);
+        let (lo, hi) = geom.aabb();
+        Entry {
+            shape,
+            pose,
+            hit,
+            margin,
+            geom,
+            lo,
+            hi,
+        }
+    }
 }
 
 /// Validity checker over a chosen subset of the problem's obstacles (curbs always count).
@@ -54,6 +226,8 @@ pub struct Checker {
     nx: usize,
     ny: usize,
     footprint: SharedShape,
+    /// The footprint's half extents as parry has them (f32 widened) [m].
+    half_extents: (f64, f64),
     resolution: f64,
     /// Extra clearance required at checked states, half the resolution [m].
     pad: f32,
@@ -82,23 +256,18 @@ impl Checker {
                 continue;
             };
             if let Some((shape, pose)) = to_parry(&o.shape, origin) {
-                entries.push(Entry {
-                    shape,
-                    pose,
-                    hit: Hit::Obstacle(i),
-                    margin,
-                });
+                entries.push(Entry::new(shape, pose, Hit::Obstacle(i), margin));
             }
         }
         for (a, b) in &problem.curbs {
             let a32 = Vector::new((a.x - origin.x) as f32, (a.y - origin.y) as f32);
             let b32 = Vector::new((b.x - origin.x) as f32, (b.y - origin.y) as f32);
-            entries.push(Entry {
-                shape: SharedShape::segment(a32, b32),
-                pose: Pose::IDENTITY,
-                hit: Hit::Curb,
-                margin: 0.0,
-            });
+            entries.push(Entry::new(
+                SharedShape::segment(a32, b32),
+                Pose::IDENTITY,
+                Hit::Curb,
+                0.0,
+            ));
         }
         // Grid broad phase: at most ~250k cells.
         let w = (hi.x - lo.x).max(1e-6);
@@ -140,6 +309,10 @@ impl Checker {
             nx,
             ny,
             footprint: SharedShape::cuboid((v.length / 2.0) as f32, (v.width / 2.0) as f32),
+            half_extents: (
+                (v.length / 2.0) as f32 as f64,
+                (v.width / 2.0) as f32 as f64,
+            ),
             resolution: resolution.max(1e-3),
             pad: (resolution.max(1e-3) / 2.0) as f32,
         }
@@ -155,7 +328,7 @@ impl Checker {
         self.resolution
     }
 
-    fn candidates(&self, x0: f64, y0: f64, x1: f64, y1: f64, out: &mut Vec<u32>) {
+    fn candidates(&self, x0: f64, y0: f64, x1: f64, y1: f64, out: &mut CandBuf) {
         out.clear();
         let lo = self.bounds.0;
         let (i0, j0) = cell_of(lo, self.cell, self.nx, self.ny, x0, y0);
@@ -165,16 +338,27 @@ impl Checker {
                 out.extend_from_slice(&self.grid[j * self.nx + i]);
             }
         }
-        out.sort_unstable();
-        out.dedup();
+        out.sort_dedup();
     }
 
     /// The first thing the footprint at `s` violates, if any.
     pub fn hit(&self, s: &State) -> Option<Hit> {
+        self.hit_sc(s, None)
+    }
+
+    /// [`Checker::hit`] given `s.heading.sin_cos()` if known.
+    fn hit_sc(&self, s: &State, sc: Option<(f64, f64)>) -> Option<Hit> {
         if !(s.x.is_finite() && s.y.is_finite() && s.heading.is_finite()) {
             return Some(Hit::Bounds);
         }
-        let corners = self.vehicle.footprint_corners(s.x, s.y, s.heading);
+        // `VehicleParams::footprint_corners` and `footprint_centre`, with one sin/cos
+        let v = &self.vehicle;
+        let (sn, cs) = sc.unwrap_or_else(|| s.heading.sin_cos());
+        let off = v.centre_offset();
+        let (cx, cy) = (s.x + off * cs, s.y + off * sn);
+        let (hl, hw) = (v.length / 2.0, v.width / 2.0);
+        let at = |a: f64, b: f64| (cx + a * cs - b * sn, cy + a * sn + b * cs);
+        let corners = [at(-hl, hw), at(-hl, -hw), at(hl, -hw), at(hl, hw)];
         let (lo, hi) = self.bounds;
         let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
         for &(x, y) in &corners {
@@ -186,21 +370,37 @@ impl Checker {
             x1 = x1.max(x);
             y1 = y1.max(y);
         }
-        let (cx, cy) = self.vehicle.footprint_centre(s.x, s.y, s.heading);
-        let pose = Pose::new(
-            Vector::new((cx - self.origin.x) as f32, (cy - self.origin.y) as f32),
-            s.heading as f32,
-        );
-        let mut cand = Vec::new();
-        self.candidates(x0, y0, x1, y1, &mut cand);
-        for k in cand {
+        let (tx, ty) = ((cx - self.origin.x) as f32, (cy - self.origin.y) as f32);
+        let pose = || Pose::new(Vector::new(tx, ty), s.heading as f32);
+        // The footprint as parry sees it (f32 centre and half extents; the f64 rotation
+        // differs from parry's f32 one by far less than the pre-test's slack), in f64.
+        let rect = {
+            let (tx, ty) = (tx as f64, ty as f64);
+            let (hx, hy) = self.half_extents;
+            let at = |a: f64, b: f64| [tx + cs * a - sn * b, ty + sn * a + cs * b];
+            [at(-hx, hy), at(-hx, -hy), at(hx, -hy), at(hx, hy)]
+        };
+        let (mut rlo, mut rhi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in &rect {
+            for k in 0..2 {
+                rlo[k] = rlo[k].min(p[k]);
+                rhi[k] = rhi[k].max(p[k]);
+            }
+        }
+        let mut buf = CandBuf::new();
+        self.candidates(x0, y0, x1, y1, &mut buf);
+        for &k in buf.as_slice() {
             let e = &self.entries[k as usize];
-            let d = match query::distance(&pose, self.footprint.as_ref(), &e.pose, e.shape.as_ref())
-            {
-                Ok(d) => d.distance,
-                Err(_) => 0.0,
+            let thr = e.margin + self.pad;
+            let bad = match self.pretest(e, &rect, rlo, rhi, thr as f64) {
+                Some(b) => {
+                    if VERIFY_PRETEST {
+                        assert_eq!(b, self.parry_bad(&pose(), e, thr), "pre-test disagrees");
+                    }
+                    b
+                }
+                None => self.parry_bad(&pose(), e, thr),
             };
-            let bad = d < e.margin + self.pad;
             if bad {
                 return Some(e.hit);
             }
@@ -208,9 +408,51 @@ impl Checker {
         None
     }
 
+    /// parry's verdict: whether the footprint at `pose` comes closer than `thr` to `e`.
+    fn parry_bad(&self, pose: &Pose, e: &Entry, thr: f32) -> bool {
+        let d = match query::distance(pose, self.footprint.as_ref(), &e.pose, e.shape.as_ref()) {
+            Ok(d) => d.distance,
+            Err(_) => 0.0,
+        };
+        d < thr
+    }
+
+    /// Conservative exact pre-test of [`Checker::parry_bad`]: `Some(verdict)` when the f64
+    /// distance is clear of the threshold by more than parry's tolerance and rounding could
+    /// account for, `None` when parry must decide.
+    fn pretest(
+        &self,
+        e: &Entry,
+        rect: &[[f64; 2]; 4],
+        rlo: [f64; 2],
+        rhi: [f64; 2],
+        thr: f64,
+    ) -> Option<bool> {
+        let clear = thr + PRETEST_ABS;
+        // bounding-box gap: a lower bound on the distance
+        let gx = (e.lo[0] - rhi[0]).max(rlo[0] - e.hi[0]).max(0.0);
+        let gy = (e.lo[1] - rhi[1]).max(rlo[1] - e.hi[1]).max(0.0);
+        if gx >= clear || gy >= clear || gx * gx + gy * gy >= clear * clear {
+            return Some(false);
+        }
+        let d = e.geom.distance_to_rect(rect)?;
+        if d >= clear {
+            Some(false)
+        } else if d <= thr * (1.0 - PRETEST_REL) - PRETEST_ABS {
+            Some(true)
+        } else {
+            None
+        }
+    }
+
     /// Whether the footprint at `s` is valid.
     pub fn valid(&self, s: &State) -> bool {
         self.hit(s).is_none()
+    }
+
+    /// [`Checker::valid`] given `s.heading.sin_cos()` if known.
+    pub(crate) fn valid_sc(&self, s: &State, sc: Option<(f64, f64)>) -> bool {
+        self.hit_sc(s, sc).is_none()
     }
 
     /// Smallest distance from the footprint at `s` to any considered obstacle [m]
@@ -247,17 +489,28 @@ impl Checker {
     /// Dense states along the bicycle arc from `from` driven with signed speed `v`
     /// [m/s] and steering `steer` [rad] for `dt` [s]; the last state is the arc's end.
     pub fn arc_states(&self, from: &State, v: f64, steer: f64, dt: f64) -> Vec<State> {
+        self.arc_iter(from, v, steer, dt).map(|(s, _)| s).collect()
+    }
+
+    /// The states of [`Checker::arc_states`] one at a time, each with the sine and cosine
+    /// of its heading when they are known for free (for [`Checker::valid_sc`]).
+    pub(crate) fn arc_iter(&self, from: &State, v: f64, steer: f64, dt: f64) -> ArcStates {
         let l = self.vehicle.wheelbase;
         let d = v * dt;
         let n = self.substeps(d, d * steer.tan() / l);
         let h = dt / n as f64;
-        let mut out = Vec::with_capacity(n);
-        let mut s = *from;
-        for _ in 0..n {
-            s = bicycle_step(&s, v, steer, l, h);
-            out.push(s);
+        // `bicycle_step(&s, v, steer, l, h)` with its per-call constants hoisted
+        let kappa = steer.tan() / l;
+        let ds = v * h;
+        ArcStates {
+            s: *from,
+            v,
+            kappa,
+            d: ds,
+            dpsi: kappa * ds,
+            left: n,
+            sc: None,
         }
-        out
     }
 
     /// Whether the bicycle arc is valid at every checked state (the start excluded).
@@ -328,6 +581,132 @@ impl Checker {
             .iter()
             .enumerate()
             .find_map(|(i, s)| self.hit(s).map(|h| (i, h)))
+    }
+}
+
+/// Dense states along a bicycle arc ([`Checker::arc_iter`]): each is exactly
+/// `bicycle_step` of the previous one, with `tan δ` computed once per arc and the sine and
+/// cosine of a heading reused from the step that produced it whenever wrapping left that
+/// heading bit-for-bit unchanged.
+pub(crate) struct ArcStates {
+    s: State,
+    v: f64,
+    kappa: f64,
+    d: f64,
+    dpsi: f64,
+    left: usize,
+    /// `s.heading.sin_cos()`, when known.
+    sc: Option<(f64, f64)>,
+}
+
+impl Iterator for ArcStates {
+    type Item = (State, Option<(f64, f64)>);
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.left == 0 {
+            return None;
+        }
+        self.left -= 1;
+        let s = self.s;
+        let (sh, ch) = self.sc.unwrap_or_else(|| s.heading.sin_cos());
+        let (d, dpsi) = (self.d, self.dpsi);
+        let raw = s.heading + dpsi;
+        let heading = crate::vehicle::wrap_angle(raw);
+        let same = heading.to_bits() == raw.to_bits();
+        let (x, y, sc) = if dpsi.abs() < 1e-9 {
+            let sc = (heading.to_bits() == s.heading.to_bits()).then_some((sh, ch));
+            (s.x + d * ch, s.y + d * sh, sc)
+        } else {
+            let r = 1.0 / self.kappa;
+            let (s2, c2) = raw.sin_cos();
+            (
+                s.x + r * (s2 - sh),
+                s.y - r * (c2 - ch),
+                same.then_some((s2, c2)),
+            )
+        };
+        self.s = State {
+            x,
+            y,
+            heading,
+            speed: self.v,
+        };
+        self.sc = sc;
+        Some((self.s, sc))
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        (self.left, Some(self.left))
+    }
+}
+
+impl ExactSizeIterator for ArcStates {}
+
+/// Candidate entry indices: on the stack while few (the usual case), else on the heap.
+struct CandBuf {
+    len: usize,
+    stack: [u32; CandBuf::STACK],
+    heap: Option<Vec<u32>>,
+}
+
+impl CandBuf {
+    const STACK: usize = 48;
+
+    fn new() -> Self {
+        CandBuf {
+            len: 0,
+            stack: [0; CandBuf::STACK],
+            heap: None,
+        }
+    }
+
+    fn clear(&mut self) {
+        self.len = 0;
+        self.heap = None;
+    }
+
+    fn extend_from_slice(&mut self, v: &[u32]) {
+        match &mut self.heap {
+            Some(h) => h.extend_from_slice(v),
+            None if self.len + v.len() <= Self::STACK => {
+                self.stack[self.len..self.len + v.len()].copy_from_slice(v);
+                self.len += v.len();
+            }
+            None => {
+                let mut h = self.stack[..self.len].to_vec();
+                h.extend_from_slice(v);
+                self.heap = Some(h);
+            }
+        }
+    }
+
+    /// Sorts and removes duplicates (as `sort_unstable` + `dedup`).
+    fn sort_dedup(&mut self) {
+        match &mut self.heap {
+            Some(h) => {
+                h.sort_unstable();
+                h.dedup();
+            }
+            None => {
+                let s = &mut self.stack[..self.len];
+                s.sort_unstable();
+                let mut w = 0;
+                for r in 0..s.len() {
+                    if w == 0 || s[r] != s[w - 1] {
+                        s[w] = s[r];
+                        w += 1;
+                    }
+                }
+                self.len = w;
+            }
+        }
+    }
+
+    fn as_slice(&self) -> &[u32] {
+        match &self.heap {
+            Some(h) => h,
+            None => &self.stack[..self.len],
+        }
     }
 }
 
