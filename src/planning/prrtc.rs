@@ -27,6 +27,10 @@
 //!   grows `PRRT(x_d, x_g1)` forward, which would produce a path driving away from D).
 //! - Recursion depth is bounded (8) and every tree shares the plan's iteration budget; each
 //!   sub-tree gets at most `subtree_iterations`.
+//! - When every intermediate goal of the first hindering obstacle fails, the plan falls back
+//!   to pRRT from the start with every detected obstacle considered, on the remaining budget
+//!   (the paper does not say what happens then; without it the planner would give up while a
+//!   path exists).
 //! - Candidate goals that fall inside an obstacle's inflated region or off the road are
 //!   skipped before any tree is grown.
 
@@ -65,6 +69,7 @@ impl Planner for Prrtc {
         let goal_root = problem.goal_state();
         let mut ctx = Ctx {
             all: &all,
+            all_ids: (0..problem.obstacles.len()).collect(),
             first: true,
         };
         match ctx.segment(
@@ -83,6 +88,7 @@ impl Planner for Prrtc {
 
 struct Ctx<'c> {
     all: &'c Checker,
+    all_ids: Vec<usize>,
     first: bool,
 }
 
@@ -154,7 +160,37 @@ impl Ctx<'_> {
                 return Some(p);
             }
         }
+        if depth == 0 {
+            return self.direct(run, start, goal, goal_root);
+        }
         None
+    }
+
+    /// Last resort when every intermediate goal failed: pRRT from `start` into `goal` with
+    /// every detected obstacle considered, on the remaining budget.
+    fn direct(
+        &mut self,
+        run: &mut Run<'_>,
+        start: State,
+        goal: Target,
+        goal_root: State,
+    ) -> Option<Part> {
+        if run.exhausted() {
+            return None;
+        }
+        let problem = run.problem;
+        let sampler = run.sampler(goal.pos, &self.all_ids, true);
+        let mut tree = Tree::with_steer(start, false, start_steer(problem, &start));
+        let budget = run.budget.saturating_sub(run.iterations);
+        let reached = run.grow(&mut tree, self.all, &sampler, &goal, budget);
+        run.record(&tree, "pRRT all obstacles considered (fallback)".into());
+        let id = reached?;
+        let (nodes, dense) = tree.path(id, self.all, &run.steering);
+        let mut part = Part { nodes, dense };
+        if goal.heading.is_some() {
+            self.append_join(&mut part, &goal_root, self.all)?;
+        }
+        Some(part)
     }
 
     /// Tries one intermediate goal `g`: forward tree start → g, reversed tree goal_root →
