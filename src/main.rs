@@ -68,7 +68,8 @@ enum Cmd {
         /// Safety radius r_s from the ego centre line [m] (default: the world's, else the ego width).
         #[arg(long)]
         safety_radius: Option<f64>,
-        /// Write summary.json, trajectory.csv and scene.svg into this directory.
+        /// Write summary.json, trajectory.csv, scene.svg and replay.html (an animated,
+        /// self-contained replay page) into this directory.
         #[arg(long)]
         out: Option<PathBuf>,
         /// Print the summary as JSON.
@@ -77,6 +78,15 @@ enum Cmd {
         /// Evaluate the world's `expect` section; exit 1 when one fails.
         #[arg(long)]
         check: bool,
+    },
+    /// Regenerate the paper-style figures (Figs. 4-7) deterministically from the shipped worlds.
+    Figures {
+        /// Output directory.
+        #[arg(long, default_value = "docs/figures")]
+        out: PathBuf,
+        /// Directory holding the shipped world files.
+        #[arg(long, default_value = "worlds")]
+        worlds: PathBuf,
     },
     /// Compare planners over seeds 0..N-1 (the paper's iteration table).
     Compare {
@@ -126,6 +136,7 @@ fn main() -> ExitCode {
             output.as_deref(),
             json,
         ),
+        Cmd::Figures { out, worlds } => figures(&worlds, &out),
         Cmd::Compare {
             world,
             runs,
@@ -283,6 +294,14 @@ fn plan(
     })
 }
 
+fn figures(worlds: &Path, out: &Path) -> anyhow::Result<ExitCode> {
+    let figs = prrtc::study::figures::write_all(worlds, out)?;
+    for f in &figs {
+        println!("wrote {}\n    {}", out.join(&f.file).display(), f.caption);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 fn compare(world: &Path, runs: usize, planners: &str, json: bool) -> anyhow::Result<ExitCode> {
     let w = load(world)?;
     let kinds = planners
@@ -321,6 +340,7 @@ fn run(
     let res = episode::run_episode(&w, &cfg);
     if let Some(dir) = out {
         prrtc::study::output::write_episode(dir, &w, &res)?;
+        prrtc::study::replay::write_replay(dir, &w, &res)?;
     }
     let s = &res.summary;
     if json {

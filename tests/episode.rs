@@ -18,6 +18,16 @@ fn shipped_worlds() -> Vec<World> {
 #[test]
 fn every_shipped_world_is_reached_without_incident_at_defaults() {
     for w in shipped_worlds() {
+        // worlds that expect another outcome (e.g. narrow_passage_no_path) are covered by
+        // tests/worlds.rs
+        if w.spec
+            .expect
+            .as_ref()
+            .and_then(|x| x.outcome.as_deref())
+            .is_some_and(|o| o != "reached")
+        {
+            continue;
+        }
         let cfg = EpisodeConfig::from_world(&w);
         let r = run_episode(&w, &cfg);
         let s = &r.summary;

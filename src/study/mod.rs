@@ -4,3 +4,4 @@ pub mod compare;
 pub mod episode;
 pub mod figures;
 pub mod output;
+pub mod replay;
