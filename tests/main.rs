@@ -1,3 +1,4 @@
 mod episode;
 mod reliability;
 mod sim;
+mod worlds;
