@@ -70,6 +70,12 @@ fn assert_turning_radius(problem: &Problem, sol: &Solution, what: &str) {
 fn every_planner_solves_every_world_and_paths_are_valid() {
     for w in worlds() {
         let problem = Problem::at_start(&w);
+        let expect_path = w
+            .spec
+            .expect
+            .as_ref()
+            .and_then(|e| e.outcome.as_deref())
+            .is_none_or(|o| o != "no_path");
         for kind in PlannerKind::ALL {
             let mut solved = 0;
             let runs = 5;
@@ -83,7 +89,15 @@ fn every_planner_solves_every_world_and_paths_are_valid() {
                     assert_turning_radius(&problem, &sol, &what);
                 }
             }
-            let min = if kind == PlannerKind::Prrtc { runs } else { 3 };
+            // worlds made to have no path: every planner must say so
+            let min = if !expect_path {
+                assert_eq!(solved, 0, "{} {}: found a path", w.name, kind.name());
+                continue;
+            } else if kind == PlannerKind::Prrtc {
+                runs
+            } else {
+                3
+            };
             assert!(
                 solved >= min,
                 "{} {}: solved {solved}/{runs}",

@@ -112,7 +112,7 @@ pub fn scene(world: &World, r: &EpisodeResult) -> crate::render::Scene {
         .iter()
         .map(|t| (P::new(t.x, t.y), t.speed))
         .collect();
-    sc.trajectory(&traj, world.spec.ego.max_speed, "driven trajectory (speed)");
+    sc.trajectory(&traj, world.spec.ego.max_speed, "driven trajectory");
     let marks: Vec<(P, String)> = s
         .collisions
         .iter()
