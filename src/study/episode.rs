@@ -9,9 +9,11 @@
 //!    over that horizon.
 //! 3. **Replan** (the prrtc recursion, or the chosen planner) from the current state when
 //!    there is no plan or the remaining path collides. Planning runs inside the tick; its wall
-//!    time and iterations are recorded. A plan that fails leaves the old one in place (or
-//!    brakes when there is none) and is retried next tick; after `MAX_FAILED_REPLANS`
-//!    consecutive failures the episode ends as `no_path`.
+//!    time and iterations are recorded. When a replan fails the car **brakes** (its
+//!    remaining path is blocked, e.g. by crossing traffic) and the plan is retried every
+//!    `RETRY_TICKS`; should the path clear meanwhile (the traffic passed) the car drives on.
+//!    After `MAX_FAILED_REPLANS` consecutive failures (3 without any path) the episode ends
+//!    as `no_path`.
 //! 4. **Track**: Stanley steering + MPC speed (stopping at the destination).
 //! 5. **Step** the rapier world with that command; record the rapier incidents, clearance,
 //!    cross-track error and profiles. The episode ends at the first incident, when the
@@ -30,8 +32,12 @@ use crate::tracking::Tracker;
 use crate::vehicle::State;
 use crate::world::{PlannerKind, World};
 
-/// Consecutive failed replans after which the episode ends as `no_path`.
+/// Consecutive failed replans after which the episode ends as `no_path` (with
+/// [`RETRY_TICKS`] between attempts: about 10 s of being blocked).
 pub const MAX_FAILED_REPLANS: usize = 20;
+
+/// Ticks to wait after a failed replan before the next attempt.
+pub const RETRY_TICKS: usize = 5;
 
 /// What to run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -237,7 +243,9 @@ pub fn run_episode(world: &World, cfg: &EpisodeConfig) -> EpisodeResult {
     let mut time_to_goal = None;
     let mut checked_clear: Option<Vec<Obstacle>> = None;
     let steps = (spec.sim.time_limit / dt).ceil() as usize;
-    for _ in 0..steps {
+    let mut blocked;
+    let mut next_attempt = 0usize;
+    for tick in 0..steps {
         let ego = sim.ego();
         let state = ego.to_state();
         if (P::new(ego.x, ego.y) - dest).norm() <= spec.destination.tolerance {
@@ -267,7 +275,11 @@ pub fn run_episode(world: &World, cfg: &EpisodeConfig) -> EpisodeResult {
         if need {
             checked_clear = None;
         }
-        if need {
+        // the remaining path is blocked: brake until a replan succeeds or it clears
+        blocked = need && tracker.path().is_some();
+        if need && tick < next_attempt {
+            // waiting after a failed replan
+        } else if need {
             let mut problem = Problem::new(world, state, obstacles.clone(), cfg.safety_radius);
             problem.start_steer = ego.steer;
             let t0 = std::time::Instant::now();
@@ -287,6 +299,7 @@ pub fn run_episode(world: &World, cfg: &EpisodeConfig) -> EpisodeResult {
             match (&sol.status, &sol.reference) {
                 (PlanStatus::Solved, Some(r)) => {
                     consecutive_failures = 0;
+                    blocked = false;
                     path_length.get_or_insert(sol.path_length());
                     tracker.set_path(r.clone());
                     references.push(sol.smoothed.clone());
@@ -295,6 +308,7 @@ pub fn run_episode(world: &World, cfg: &EpisodeConfig) -> EpisodeResult {
                 _ => {
                     failed += 1;
                     consecutive_failures += 1;
+                    next_attempt = tick + RETRY_TICKS;
                     if consecutive_failures >= MAX_FAILED_REPLANS
                         || tracker.path().is_none() && consecutive_failures >= 3
                     {
@@ -311,7 +325,7 @@ pub fn run_episode(world: &World, cfg: &EpisodeConfig) -> EpisodeResult {
         hdg.push(out.heading_error);
         let cmd = Command {
             steer: out.steer,
-            speed: if tracker.path().is_some() {
+            speed: if tracker.path().is_some() && !blocked {
                 out.speed
             } else {
                 0.0
