@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use prrtc::planning::{self, PlanStatus, Problem};
+use prrtc::study::sweep::{self, DisturbancePreset, StudyError};
 use prrtc::world::{PlannerKind, World};
 
 #[derive(Parser)]
@@ -91,6 +92,69 @@ enum Cmd {
         /// Print the table as JSON.
         #[arg(long)]
         json: bool,
+        /// Also write the runs as an OMPL benchmark log (for ompl_benchmark_statistics.py
+        /// and Planner Arena).
+        #[arg(long, value_name = "FILE")]
+        ompl_log: Option<PathBuf>,
+        /// Also drive each planner in closed loop over the same seeds and add success
+        /// rate, time to goal, cross-track error and incidents.
+        #[arg(long)]
+        closed_loop: bool,
+        /// Closed loop: disturbance preset world, none, light or heavy.
+        #[arg(long, default_value = "world")]
+        disturbance: String,
+        /// Closed loop: worker threads (default: all cores).
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+    },
+    /// Studies over many worlds, radii and seeds.
+    Study {
+        #[command(subcommand)]
+        cmd: StudyCmd,
+    },
+}
+
+#[derive(Subcommand)]
+enum StudyCmd {
+    /// Closed-loop episodes for every world x radius x seed: episodes.csv, summary.csv,
+    /// safety_radius.svg/.png and a table; resumable and shardable.
+    SafetyRadius {
+        /// World files (RON).
+        #[arg(required = true)]
+        worlds: Vec<PathBuf>,
+        /// Radii START:STOP:STEP (inclusive) or one radius [m].
+        #[arg(long)]
+        radius: String,
+        /// Seeds per world and radius.
+        #[arg(long)]
+        seeds: usize,
+        /// Planner for every world (default: each world's).
+        #[arg(long)]
+        planner: Option<String>,
+        /// Disturbance preset: world (as each world sets them), none, light or heavy.
+        #[arg(long, default_value = "world")]
+        disturbance: String,
+        /// Worker threads (default: all cores).
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+        /// Run only the K-th of N slices of the episode set (K = 1..N).
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// Output directory (rerunning the same command there resumes).
+        #[arg(long)]
+        out: PathBuf,
+        /// No progress output.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Merge study directories (shards) into one.
+    Merge {
+        /// Study directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
     },
 }
 
@@ -131,7 +195,19 @@ fn main() -> ExitCode {
             runs,
             planners,
             json,
-        } => compare(&world, runs, &planners, json),
+            ompl_log,
+            closed_loop,
+            disturbance,
+            jobs,
+        } => compare(
+            &world,
+            runs,
+            &planners,
+            json,
+            ompl_log.as_deref(),
+            closed_loop.then_some((disturbance.as_str(), jobs)),
+        ),
+        Cmd::Study { cmd } => study(cmd),
         Cmd::Run {
             world,
             planner,
@@ -283,18 +359,146 @@ fn plan(
     })
 }
 
-fn compare(world: &Path, runs: usize, planners: &str, json: bool) -> anyhow::Result<ExitCode> {
-    let w = load(world)?;
+fn disturbance(name: &str) -> anyhow::Result<DisturbancePreset> {
+    DisturbancePreset::from_name(name).ok_or_else(|| {
+        BadInput(format!(
+            "--disturbance: unknown preset {name:?}; expected world, none, light or heavy"
+        ))
+        .into()
+    })
+}
+
+fn compare(
+    world: &Path,
+    runs: usize,
+    planners: &str,
+    json: bool,
+    ompl_log: Option<&Path>,
+    closed_loop: Option<(&str, usize)>,
+) -> anyhow::Result<ExitCode> {
+    let mut w = load(world)?;
     let kinds = planners
         .split(',')
         .map(|s| planner_kind(s.trim()))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let problem = Problem::at_start(&w);
-    let c = prrtc::study::compare::compare(&w, &problem, &kinds, runs);
+    let started = std::time::SystemTime::now();
+    let t0 = std::time::Instant::now();
+    let (c, records) = prrtc::study::compare::compare_with_runs(&w, &problem, &kinds, runs);
+    if let Some(path) = ompl_log {
+        use prrtc::study::ompl;
+        let info = ompl::LogInfo {
+            experiment: format!("prrtc_compare_{}", w.name),
+            host: ompl::host_name(),
+            start: ompl::utc_string(started),
+            setup: format!(
+                "prrtc compare {} --runs {runs} --planners {planners}\nworld {} (safety radius {} m)",
+                world.display(),
+                w.name,
+                problem.safety_radius
+            ),
+            cpu: ompl::cpu_info(),
+            time_limit_s: w.spec.planner.max_time_ms.map_or(0.0, |ms| ms / 1000.0),
+            total_s: t0.elapsed().as_secs_f64(),
+        };
+        let text = ompl::benchmark_log(&w, &kinds, &records, problem.safety_radius, &info);
+        prrtc::study::output::write_atomic(path, text.as_bytes())?;
+        eprintln!("wrote OMPL benchmark log {}", path.display());
+    }
+    let cl = match closed_loop {
+        Some((dist, jobs)) => {
+            disturbance(dist)?.apply(&mut w);
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
+            let r = w.safety_radius();
+            Some(pool.install(|| prrtc::study::closed_loop::closed_loop(&w, &kinds, runs, r)))
+        }
+        None => None,
+    };
     if json {
-        println!("{}", serde_json::to_string_pretty(&c)?);
+        let v = match &cl {
+            Some(cl) => serde_json::json!({ "planning": c, "closed_loop": cl }),
+            None => serde_json::to_value(&c)?,
+        };
+        println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         print!("{}", c.table());
+        if let Some(cl) = &cl {
+            print!("{}", cl.table());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn study_err(e: StudyError) -> anyhow::Error {
+    match e {
+        StudyError::Input(m) => BadInput(m).into(),
+        e => e.into(),
+    }
+}
+
+fn study(cmd: StudyCmd) -> anyhow::Result<ExitCode> {
+    match cmd {
+        StudyCmd::SafetyRadius {
+            worlds,
+            radius,
+            seeds,
+            planner,
+            disturbance: dist,
+            jobs,
+            shard,
+            out,
+            quiet,
+        } => {
+            let opts = sweep::StudyOptions {
+                worlds,
+                radii: sweep::parse_radii(&radius).map_err(study_err)?,
+                seeds,
+                planner: planner.as_deref().map(planner_kind).transpose()?,
+                disturbance: disturbance(&dist)?,
+                jobs,
+                shard: shard
+                    .as_deref()
+                    .map(sweep::Shard::parse)
+                    .transpose()
+                    .map_err(study_err)?,
+                out: out.clone(),
+                progress: !quiet,
+                max_new_episodes: None,
+            };
+            let r = sweep::run_study(&opts).map_err(study_err)?;
+            print!("{}", r.table);
+            println!(
+                "{} episodes: {} already on disk, {} run in {:.1} s{}; outputs in {}",
+                r.total,
+                r.skipped,
+                r.ran,
+                r.wall_s,
+                if r.ran > 0 {
+                    format!(
+                        " ({:.1} ms wall per episode)",
+                        r.wall_s * 1000.0 / r.ran as f64
+                    )
+                } else {
+                    String::new()
+                },
+                out.display()
+            );
+        }
+        StudyCmd::Merge { dirs, out } => {
+            let r = sweep::merge(&dirs, &out).map_err(study_err)?;
+            print!("{}", r.table);
+            println!(
+                "merged {} directories: {} episodes{}; outputs in {}",
+                dirs.len(),
+                r.rows,
+                if r.missing > 0 {
+                    format!(", {} of the study's episodes missing", r.missing)
+                } else {
+                    String::new()
+                },
+                out.display()
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

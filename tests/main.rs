@@ -1,2 +1,3 @@
 mod episode;
 mod sim;
+mod study;

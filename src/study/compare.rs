@@ -57,9 +57,37 @@ fn mean(v: &[f64]) -> f64 {
     }
 }
 
+/// One planning run of a comparison (for per-run logs such as OMPL's).
+#[derive(Debug, Clone)]
+pub struct RunRecord {
+    /// Seed.
+    pub seed: u64,
+    /// Status.
+    pub status: PlanStatus,
+    /// Sampling iterations.
+    pub iterations: usize,
+    /// Planning wall time [s].
+    pub time_s: f64,
+    /// Smoothed path length when solved [m].
+    pub path_length_m: Option<f64>,
+    /// Nodes over all trees.
+    pub tree_nodes: usize,
+}
+
 /// Plans `runs` times (seeds 0..runs) with each planner in the world as sensed from the
 /// start, single-threaded so that planning times are comparable.
 pub fn compare(world: &World, problem: &Problem, kinds: &[PlannerKind], runs: usize) -> Comparison {
+    compare_with_runs(world, problem, kinds, runs).0
+}
+
+/// [`compare`], also returning every run of every planner (in `kinds` order).
+pub fn compare_with_runs(
+    world: &World,
+    problem: &Problem,
+    kinds: &[PlannerKind],
+    runs: usize,
+) -> (Comparison, Vec<Vec<RunRecord>>) {
+    let mut records = Vec::new();
     let planners = kinds
         .iter()
         .map(|&k| {
@@ -68,16 +96,27 @@ pub fn compare(world: &World, problem: &Problem, kinds: &[PlannerKind], runs: us
             let mut times = Vec::new();
             let mut lengths = Vec::new();
             let mut ok = 0usize;
+            let mut recs = Vec::new();
             for seed in 0..runs as u64 {
                 let sol = planning::plan(k, problem, seed);
                 times.push(sol.stats.wall_time_s * 1000.0);
                 iters_all.push(sol.stats.iterations as f64);
-                if sol.status == PlanStatus::Solved {
+                let solved = sol.status == PlanStatus::Solved;
+                if solved {
                     ok += 1;
                     iters_ok.push(sol.stats.iterations as f64);
                     lengths.push(sol.path_length());
                 }
+                recs.push(RunRecord {
+                    seed,
+                    status: sol.status,
+                    iterations: sol.stats.iterations,
+                    time_s: sol.stats.wall_time_s,
+                    path_length_m: solved.then(|| sol.path_length()),
+                    tree_nodes: sol.stats.tree_sizes.iter().sum(),
+                });
             }
+            records.push(recs);
             CompareRow {
                 planner: k.name().into(),
                 success_rate: if runs == 0 {
@@ -93,11 +132,14 @@ pub fn compare(world: &World, problem: &Problem, kinds: &[PlannerKind], runs: us
             }
         })
         .collect();
-    Comparison {
-        world: world.name.clone(),
-        runs,
-        planners,
-    }
+    (
+        Comparison {
+            world: world.name.clone(),
+            runs,
+            planners,
+        },
+        records,
+    )
 }
 
 impl Comparison {

@@ -1,0 +1,330 @@
+//! `episodes.csv`: one row per closed-loop episode of a study, appended whole as episodes
+//! finish, read back for resuming, merging and summarising.
+//!
+//! Floats are written in Rust's shortest round-trip form, so a row read back is bit-identical
+//! to the one written. Every column but the `timing_*` ones is deterministic for a given
+//! (world, planner, disturbance, radius, seed).
+
+use std::io::Write;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::episode::Summary;
+
+/// Why a CSV file could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum CsvError {
+    /// I/O on a file.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// A malformed row or header.
+    #[error("{path}: {msg}")]
+    Format {
+        /// The file.
+        path: String,
+        /// What is wrong.
+        msg: String,
+    },
+}
+
+/// One row of `episodes.csv`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeRow {
+    /// World name.
+    pub world: String,
+    /// Index of the radius in the study's radius list.
+    pub radius_index: usize,
+    /// Seed index 0..N−1.
+    pub seed_index: usize,
+    /// Safety radius r_s [m].
+    pub safety_radius_m: f64,
+    /// Planner name.
+    pub planner: String,
+    /// Disturbance preset name (`world` = as the world sets them).
+    pub disturbance: String,
+    /// The episode seed derived from (world, radius index, seed index).
+    pub seed: u64,
+    /// Outcome name.
+    pub outcome: String,
+    /// Time to goal [s] (empty unless reached).
+    pub time_to_goal_s: Option<f64>,
+    /// Simulated time [s].
+    pub sim_time_s: f64,
+    /// Largest |cross-track error| [m].
+    pub cross_track_error_max_m: f64,
+    /// RMS cross-track error [m].
+    pub cross_track_error_rms_m: f64,
+    /// 95th percentile of |cross-track error| [m].
+    pub cross_track_error_p95_m: f64,
+    /// Largest |heading error| [rad].
+    pub heading_error_max_rad: f64,
+    /// RMS heading error [rad].
+    pub heading_error_rms_rad: f64,
+    /// Smallest footprint clearance [m] (−1 when nothing was ever in range).
+    pub min_clearance_m: f64,
+    /// Number of incidents rapier reported.
+    pub incidents: usize,
+    /// The incidents, `kind:obstacle:t:x:y` joined by `;`.
+    pub incident_list: String,
+    /// Plans after the first.
+    pub replans: usize,
+    /// Planning calls that found no path.
+    pub failed_plans: usize,
+    /// Sampling iterations over all plans.
+    pub planning_iterations: usize,
+    /// Length of the first plan [m].
+    pub path_length_m: f64,
+    /// Distance driven [m].
+    pub driven_length_m: f64,
+    /// MPC ticks that fell back to braking.
+    pub mpc_failures: u64,
+    /// Obstacles that caused a replan, joined by `;`.
+    pub replan_causes: String,
+    /// Total planning wall time [ms] (not deterministic).
+    pub timing_planning_ms_total: f64,
+    /// Longest plan [ms] (not deterministic).
+    pub timing_planning_ms_max: f64,
+    /// Median MPC tick [ms] (not deterministic).
+    pub timing_mpc_solve_ms_median: f64,
+    /// Longest MPC tick [ms] (not deterministic).
+    pub timing_mpc_solve_ms_max: f64,
+    /// Episode wall time [ms] (not deterministic).
+    pub timing_wall_ms: f64,
+}
+
+/// The column names of `episodes.csv`, in order.
+pub const HEADER: &[&str] = &[
+    "world",
+    "radius_index",
+    "seed_index",
+    "safety_radius_m",
+    "planner",
+    "disturbance",
+    "seed",
+    "outcome",
+    "time_to_goal_s",
+    "sim_time_s",
+    "cross_track_error_max_m",
+    "cross_track_error_rms_m",
+    "cross_track_error_p95_m",
+    "heading_error_max_rad",
+    "heading_error_rms_rad",
+    "min_clearance_m",
+    "incidents",
+    "incident_list",
+    "replans",
+    "failed_plans",
+    "planning_iterations",
+    "path_length_m",
+    "driven_length_m",
+    "mpc_failures",
+    "replan_causes",
+    "timing_planning_ms_total",
+    "timing_planning_ms_max",
+    "timing_mpc_solve_ms_median",
+    "timing_mpc_solve_ms_max",
+    "timing_wall_ms",
+];
+
+impl EpisodeRow {
+    /// The row of an episode summary.
+    pub fn from_summary(
+        s: &Summary,
+        radius_index: usize,
+        seed_index: usize,
+        disturbance: &str,
+    ) -> Self {
+        let incident_list = s
+            .collisions
+            .iter()
+            .map(|i| {
+                let kind = match i.kind {
+                    crate::sim::IncidentKind::Collision => "collision",
+                    crate::sim::IncidentKind::Pothole => "pothole",
+                    crate::sim::IncidentKind::Curb => "off_road",
+                };
+                format!("{kind}:{}:{}:{}:{}", i.obstacle, i.time, i.x, i.y)
+            })
+            .collect::<Vec<_>>()
+            .join(";");
+        EpisodeRow {
+            world: s.world.clone(),
+            radius_index,
+            seed_index,
+            safety_radius_m: s.safety_radius_m,
+            planner: s.planner.clone(),
+            disturbance: disturbance.into(),
+            seed: s.seed,
+            outcome: s.outcome.name().into(),
+            time_to_goal_s: s.time_to_goal_s,
+            sim_time_s: s.sim_time_s,
+            cross_track_error_max_m: s.cross_track_error_max_m,
+            cross_track_error_rms_m: s.cross_track_error_rms_m,
+            cross_track_error_p95_m: s.cross_track_error_p95_m,
+            heading_error_max_rad: s.heading_error_max_rad,
+            heading_error_rms_rad: s.heading_error_rms_rad,
+            min_clearance_m: s.min_clearance_m,
+            incidents: s.collisions.len(),
+            incident_list,
+            replans: s.replans,
+            failed_plans: s.failed_plans,
+            planning_iterations: s.planning_iterations,
+            path_length_m: s.path_length_m,
+            driven_length_m: s.driven_length_m,
+            mpc_failures: s.mpc_failures,
+            replan_causes: s.replan_causes.join(";"),
+            timing_planning_ms_total: s.timing.planning_ms_total,
+            timing_planning_ms_max: s.timing.planning_ms_max,
+            timing_mpc_solve_ms_median: s.timing.mpc_solve_ms_median,
+            timing_mpc_solve_ms_max: s.timing.mpc_solve_ms_max,
+            timing_wall_ms: s.timing.wall_ms,
+        }
+    }
+
+    /// The episode key: (world, radius index, seed index).
+    pub fn key(&self) -> (String, usize, usize) {
+        (self.world.clone(), self.radius_index, self.seed_index)
+    }
+
+    /// The row with its wall-clock columns zeroed: what must agree between two runs.
+    pub fn deterministic(&self) -> EpisodeRow {
+        EpisodeRow {
+            timing_planning_ms_total: 0.0,
+            timing_planning_ms_max: 0.0,
+            timing_mpc_solve_ms_median: 0.0,
+            timing_mpc_solve_ms_max: 0.0,
+            timing_wall_ms: 0.0,
+            ..self.clone()
+        }
+    }
+
+    /// Whether the rapier-reported outcome is an incident (collision, pothole, off-road).
+    pub fn is_incident(&self) -> bool {
+        matches!(self.outcome.as_str(), "collision" | "pothole" | "off_road")
+    }
+
+    /// The row as one complete CSV line (with its newline).
+    pub fn to_line(&self) -> Vec<u8> {
+        let mut w = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(Vec::new());
+        w.serialize(self).expect("serialising to memory");
+        w.into_inner().expect("flushing to memory")
+    }
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> CsvError + '_ {
+    move |source| CsvError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// The header line (with its newline).
+pub fn header_line() -> String {
+    format!("{}\n", HEADER.join(","))
+}
+
+/// Parses CSV text with the `episodes.csv` header into rows.
+pub fn parse_rows(text: &str, path: &Path) -> Result<Vec<EpisodeRow>, CsvError> {
+    let fmt = |msg: String| CsvError::Format {
+        path: path.display().to_string(),
+        msg,
+    };
+    let mut r = csv::ReaderBuilder::new().from_reader(text.as_bytes());
+    let header: Vec<String> = r
+        .headers()
+        .map_err(|e| fmt(e.to_string()))?
+        .iter()
+        .map(String::from)
+        .collect();
+    if header != HEADER {
+        return Err(fmt(format!(
+            "unexpected header {:?}; this file was not written by this version of `prrtc study`",
+            header.join(",")
+        )));
+    }
+    r.deserialize()
+        .map(|row| row.map_err(|e| fmt(e.to_string())))
+        .collect()
+}
+
+/// Reads `episodes.csv` (an absent file is empty). A last line without its newline (a write
+/// interrupted by a crash or a full disk) is cut off the file and not returned; the number of
+/// bytes cut is returned with the rows.
+pub fn read_episodes(path: &Path) -> Result<(Vec<EpisodeRow>, usize), CsvError> {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok((Vec::new(), 0)),
+        Err(e) => return Err(io_err(path)(e)),
+    };
+    let keep = match bytes.iter().rposition(|&b| b == b'\n') {
+        Some(i) => i + 1,
+        None => 0,
+    };
+    let cut = bytes.len() - keep;
+    if cut > 0 {
+        let f = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(io_err(path))?;
+        f.set_len(keep as u64).map_err(io_err(path))?;
+    }
+    let text = std::str::from_utf8(&bytes[..keep]).map_err(|e| CsvError::Format {
+        path: path.display().to_string(),
+        msg: e.to_string(),
+    })?;
+    if text.is_empty() {
+        return Ok((Vec::new(), cut));
+    }
+    Ok((parse_rows(text, path)?, cut))
+}
+
+/// Appends whole rows to `episodes.csv`, one `write` call and a flush per row.
+pub struct Appender {
+    file: std::fs::File,
+    path: std::path::PathBuf,
+}
+
+impl Appender {
+    /// Opens `path` for appending, writing the header first when the file is empty.
+    pub fn open(path: &Path) -> Result<Appender, CsvError> {
+        let mut file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)
+            .map_err(io_err(path))?;
+        let len = file.metadata().map_err(io_err(path))?.len();
+        if len == 0 {
+            file.write_all(header_line().as_bytes())
+                .map_err(io_err(path))?;
+        }
+        Ok(Appender {
+            file,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// Appends one row.
+    pub fn append(&mut self, row: &EpisodeRow) -> Result<(), CsvError> {
+        self.file
+            .write_all(&row.to_line())
+            .and_then(|_| self.file.flush())
+            .map_err(io_err(&self.path))
+    }
+}
+
+/// The whole file text for `rows` (header included).
+pub fn rows_text(rows: &[EpisodeRow]) -> Vec<u8> {
+    let mut out = header_line().into_bytes();
+    for r in rows {
+        out.extend(r.to_line());
+    }
+    out
+}
