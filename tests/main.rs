@@ -1,4 +1,5 @@
 mod episode;
 mod reliability;
 mod sim;
+mod study;
 mod worlds;
