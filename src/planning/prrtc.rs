@@ -27,10 +27,10 @@
 //!   grows `PRRT(x_d, x_g1)` forward, which would produce a path driving away from D).
 //! - Recursion depth is bounded (8) and every tree shares the plan's iteration budget; each
 //!   sub-tree gets at most `subtree_iterations`.
-//! - When every intermediate goal of the first hindering obstacle fails, the plan falls back
-//!   to pRRT from the start with every detected obstacle considered, on the remaining budget
-//!   (the paper does not say what happens then; without it the planner would give up while a
-//!   path exists).
+//! - When the intermediate-goal search fails — every goal of a hindering obstacle failed, or
+//!   the search used half of the iteration budget — the plan falls back to pRRT from the
+//!   start with every detected obstacle considered, on the remaining budget (the paper does
+//!   not say what happens then; without it the planner would give up while a path exists).
 //! - Candidate goals that fall inside an obstacle's inflated region or off the road are
 //!   skipped before any tree is grown.
 
@@ -46,6 +46,10 @@ pub struct Prrtc;
 
 /// Deepest recursion on broken parts.
 const MAX_DEPTH: usize = 8;
+/// Share of the iteration budget the intermediate-goal search may use; the rest is kept
+/// for the all-obstacles fallback.
+const SEARCH_SHARE: f64 = 0.5;
+
 /// At most this many intermediate goals are tried per hindering obstacle.
 const MAX_CANDIDATES: usize = 16;
 
@@ -71,6 +75,8 @@ impl Planner for Prrtc {
             all: &all,
             all_ids: (0..problem.obstacles.len()).collect(),
             first: true,
+            search_limit: (problem.config.max_iterations as f64 * SEARCH_SHARE) as usize,
+            searching: true,
         };
         match ctx.segment(
             &mut run,
@@ -81,7 +87,15 @@ impl Planner for Prrtc {
             0,
         ) {
             Some(part) => run.finish(part.nodes, part.dense, &all),
-            None => Solution::failed(PlanStatus::NoPath, run),
+            None => {
+                // the intermediate-goal search gave up (or used its share of the budget):
+                // plain pRRT with every detected obstacle on what is left
+                ctx.searching = false;
+                match ctx.direct(&mut run, problem.start, problem.goal, goal_root) {
+                    Some(part) => run.finish(part.nodes, part.dense, &all),
+                    None => Solution::failed(PlanStatus::NoPath, run),
+                }
+            }
         }
     }
 }
@@ -90,6 +104,9 @@ struct Ctx<'c> {
     all: &'c Checker,
     all_ids: Vec<usize>,
     first: bool,
+    /// Iterations the intermediate-goal search may use before the fallback takes over.
+    search_limit: usize,
+    searching: bool,
 }
 
 impl Ctx<'_> {
@@ -105,7 +122,7 @@ impl Ctx<'_> {
         considered: Vec<usize>,
         depth: usize,
     ) -> Option<Part> {
-        if depth > MAX_DEPTH || run.exhausted() {
+        if depth > MAX_DEPTH || run.exhausted() || self.over_limit(run) {
             return None;
         }
         let problem = run.problem;
@@ -152,7 +169,7 @@ impl Ctx<'_> {
         let cons_checker = Checker::new(problem, &cons);
         let goals = self.candidate_goals(run, &start, &goal, hit);
         for g in goals {
-            if run.exhausted() {
+            if run.exhausted() || self.over_limit(run) {
                 return None;
             }
             if let Some(p) = self.via(run, start, goal, goal_root, g, &cons, &cons_checker, depth) {
@@ -160,10 +177,12 @@ impl Ctx<'_> {
                 return Some(p);
             }
         }
-        if depth == 0 {
-            return self.direct(run, start, goal, goal_root);
-        }
         None
+    }
+
+    /// Whether the intermediate-goal search has used its share of the budget.
+    fn over_limit(&self, run: &Run<'_>) -> bool {
+        self.searching && run.iterations >= self.search_limit
     }
 
     /// Last resort when every intermediate goal failed: pRRT from `start` into `goal` with

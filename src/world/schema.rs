@@ -305,7 +305,7 @@ impl Default for PlannerConfig {
             check_resolution: 0.1,
             curb_margin: 0.5,
             connect_distance: 1.0,
-            subtree_iterations: 600,
+            subtree_iterations: 200,
         }
     }
 }
