@@ -24,7 +24,7 @@ struct Cli {
 enum Cmd {
     /// Load and validate world files; one line per world.
     Check {
-        /// World files (RON).
+        /// World files (RON), or directories whose `*.ron` files are checked.
         #[arg(required = true)]
         worlds: Vec<PathBuf>,
     },
@@ -252,9 +252,23 @@ fn main() -> ExitCode {
     }
 }
 
-fn check(paths: &[PathBuf]) -> ExitCode {
+fn check(args: &[PathBuf]) -> ExitCode {
     let mut ok = true;
-    for p in paths {
+    let mut paths = Vec::new();
+    for a in args {
+        if a.is_dir() {
+            match prrtc::world::world_files(a) {
+                Ok(v) => paths.extend(v),
+                Err(e) => {
+                    ok = false;
+                    println!("error  {}: cannot list: {e}", a.display());
+                }
+            }
+        } else {
+            paths.push(a.clone());
+        }
+    }
+    for p in &paths {
         match World::load(p) {
             Ok(w) => println!(
                 "ok  {}: {} obstacles, {} moving",

@@ -5,14 +5,11 @@ use prrtc::study::output;
 use prrtc::world::World;
 
 fn shipped_worlds() -> Vec<World> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds");
-    let mut paths: Vec<_> = std::fs::read_dir(dir)
+    prrtc::world::world_files(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds"))
         .unwrap()
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
-        .collect();
-    paths.sort();
-    paths.iter().map(|p| World::load(p).unwrap()).collect()
+        .iter()
+        .map(|p| World::load(p).unwrap())
+        .collect()
 }
 
 #[test]

@@ -69,14 +69,9 @@ fn missing_file_is_an_io_error_naming_it() {
 }
 
 fn shipped_texts() -> Vec<String> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds");
-    let mut v: Vec<_> = std::fs::read_dir(dir)
+    prrtc::world::world_files(Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds"))
         .unwrap()
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
-        .collect();
-    v.sort();
-    v.iter()
+        .iter()
         .map(|p| std::fs::read_to_string(p).unwrap())
         .collect()
 }

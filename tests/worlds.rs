@@ -8,14 +8,7 @@ use prrtc::study::episode::{EpisodeConfig, Outcome, check_expectations, run_epis
 use prrtc::world::World;
 
 fn world_files() -> Vec<PathBuf> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds");
-    let mut paths: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
-        .collect();
-    paths.sort();
-    paths
+    prrtc::world::world_files(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds")).unwrap()
 }
 
 /// Worlds that mirror a figure of the paper (they must all be reached with no incident).

@@ -6,13 +6,11 @@ use crate::vehicle::State;
 use crate::world::World;
 
 fn worlds() -> Vec<World> {
-    let mut paths: Vec<_> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds"))
+    crate::world::world_files(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds"))
         .unwrap()
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
-        .collect();
-    paths.sort();
-    paths.iter().map(|p| World::load(p).unwrap()).collect()
+        .iter()
+        .map(|p| World::load(p).unwrap())
+        .collect()
 }
 
 /// Re-validates a solution at 4× finer resolution: the dense raw path and the smoothed path.

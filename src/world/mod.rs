@@ -219,6 +219,20 @@ impl World {
     }
 }
 
+/// The `*.ron` files in `dir`, sorted by path (how the test suite and `prrtc check DIR`
+/// discover worlds).
+pub fn world_files(dir: impl AsRef<Path>) -> std::io::Result<Vec<PathBuf>> {
+    let mut paths = Vec::new();
+    for e in std::fs::read_dir(dir)? {
+        let p = e?.path();
+        if p.extension().is_some_and(|x| x == "ron") && p.is_file() {
+            paths.push(p);
+        }
+    }
+    paths.sort();
+    Ok(paths)
+}
+
 /// The CCW polygon of a road piece.
 pub fn road_polygon(r: &RoadPiece) -> Vec<P> {
     match r {
