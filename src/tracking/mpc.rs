@@ -1,5 +1,5 @@
-//! MPC longitudinal (speed) controller: a convex QP in the horizon speeds, solved with
-//! clarabel every tick. See `docs/tracking.md` for the formulation.
+//! MPC longitudinal (speed) controller: a convex QP in the horizon speeds and progress
+//! states, solved with clarabel every tick. See `docs/tracking.md` for the formulation.
 //!
 //! Model: along-path progress s_{k+1} = s_k + v_k·dt for k = 0..N−1, with the free speeds
 //! u_0..u_{M−1} (control horizon M) and v_k = u_{min(k, M−1)} (held after the control
@@ -14,13 +14,21 @@
 //! k = 1..N; σ ≥ 0. The slack σ has an exact (linear) penalty ρ1 chosen above the largest
 //! possible multiplier, so it is zero whenever stopping in time is possible, and the QP is
 //! feasible for every finite input.
+//!
+//! The QP is posed **sparse** (not condensed): the progress offsets d_k = s_k − s_0 are
+//! variables, x = [u_0..u_{M−1}, d_1..d_N, σ], tied to the speeds by N equality rows
+//! d_{k+1} − d_k − dt·u_{min(k, M−1)} = 0 (d_0 = 0). P is then diagonal except the smoothing
+//! band (2M + N entries) and every row of A has at most three entries, so the KKT
+//! factorisation does not fill in. Since u ≥ 0 makes d nondecreasing, the stop rows for
+//! k < N are implied by the one for k = N and only that one is posed (same feasible set, same
+//! optimum, 19 fewer rows at N = 20).
 
 use std::time::Instant;
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT,
-    SolverStatus, SupportedConeT,
+    SolverStatus, SupportedConeT, ZeroConeT,
 };
 
 use crate::path::ReferencePath;
@@ -112,12 +120,13 @@ pub struct Mpc {
     w2: f64,
     w3: f64,
     w_smooth: f64,
-    /// c[k][i]: how many of the steps j < k+1 use u_i, i.e. s_{k+1} = s_0 + dt·Σ_i c[k][i]·u_i.
-    c: Vec<Vec<f64>>,
     /// Number of prediction steps using u_i.
     count: Vec<f64>,
-    /// Constant part of P's upper triangle in CSC order.
+    /// Constant part of P's values (upper triangle, CSC order; layout in [`Mpc::p_matrix`]).
     p_base: Vec<f64>,
+    /// Σ|entries| of the constant part of the *condensed* speed Hessian's upper triangle
+    /// (for the exact-penalty weight ρ1, see [`Mpc::solve`]).
+    p_condensed_abs: f64,
     a: CscMatrix<f64>,
     cones: Vec<SupportedConeT<f64>>,
     settings: DefaultSettings<f64>,
@@ -139,9 +148,18 @@ impl std::fmt::Debug for Mpc {
     }
 }
 
-/// CSC position of the upper-triangle entry (i, j), i ≤ j, of the M×M speed block.
-fn up(i: usize, j: usize) -> usize {
-    j * (j + 1) / 2 + i
+/// Position of P's diagonal entry of u_i in the values (CSC order, see [`Mpc::p_matrix`]).
+fn p_u_diag(i: usize) -> usize {
+    2 * i
+}
+
+/// C_{k,i}: how many of the steps j ≤ k use u_i, i.e. d_{k+1} = dt·Σ_i C_{k,i}·u_i.
+fn steps_using(k: usize, i: usize, m: usize) -> f64 {
+    if i + 1 < m {
+        if k >= i { 1.0 } else { 0.0 }
+    } else {
+        (k + 2).saturating_sub(m) as f64
+    }
 }
 
 fn check(
@@ -210,63 +228,81 @@ impl Mpc {
         check("w_smooth", cfg.w_smooth, cfg.w_smooth >= 0.0, ">= 0")?;
 
         let mi = |k: usize| k.min(m - 1);
-        // c[k][i] for predicted positions s_{k+1}, k = 0..N−1
-        let mut c = vec![vec![0.0; m]; n];
-        let mut acc = vec![0.0; m];
-        for (k, row) in c.iter_mut().enumerate() {
-            acc[mi(k)] += 1.0;
-            row.copy_from_slice(&acc);
+        let mut count = vec![0.0; m];
+        for k in 0..n {
+            count[mi(k)] += 1.0;
         }
-        let count = acc;
 
         let (w1, w3, ws) = (cfg.w_position, cfg.w_speed, cfg.w_smooth);
-        let mut p_base = vec![0.0; m * (m + 1) / 2 + 1];
+        // smoothing DᵀD with u_{−1} fixed: 2 on the diagonal except 1 on the last, −1 off it
+        let smooth_diag = |i: usize| 2.0 * ws * if i + 1 < m { 2.0 } else { 1.0 };
+        // P values in CSC order: u_0: (0,0); u_i, i ≥ 1: (i−1,i), (i,i); d_k: diagonal; σ
+        let mut p_base = Vec::with_capacity(2 * m + n);
+        for (i, ni) in count.iter().enumerate() {
+            if i > 0 {
+                p_base.push(-2.0 * ws);
+            }
+            p_base.push(2.0 * w3 * ni + smooth_diag(i));
+        }
+        p_base.extend(std::iter::repeat_n(2.0 * w1, n));
+        p_base.push(2.0 * SLACK_QUADRATIC);
+        debug_assert_eq!(p_base.len(), 2 * m + n);
+
+        // the condensed Hessian's constant part (2·(w1·dt²·CᵀC + w3·diag(n) + w_smooth·DᵀD))
+        // only enters ρ1, which is kept exactly as for the condensed QP
+        let mut p_condensed_abs = 0.0;
         for j in 0..m {
-            for i in 0..=j {
-                let ctc: f64 = c.iter().map(|r| r[i] * r[j]).sum();
+            for (i, ni) in count.iter().enumerate().take(j + 1) {
+                let ctc: f64 = (0..n)
+                    .map(|k| steps_using(k, i, m) * steps_using(k, j, m))
+                    .sum();
                 let mut v = 2.0 * w1 * dt * dt * ctc;
                 if i == j {
-                    v += 2.0 * w3 * count[i];
-                    // DᵀD of the difference operator with u_{−1} fixed: 2 on the diagonal
-                    // except 1 on the last
-                    v += 2.0 * ws * if i + 1 < m { 2.0 } else { 1.0 };
+                    v += 2.0 * w3 * ni + smooth_diag(i);
                 } else if i + 1 == j {
                     v -= 2.0 * ws;
                 }
-                p_base[up(i, j)] = v;
+                p_condensed_abs += v.abs();
             }
         }
-        p_base[m * (m + 1) / 2] = 2.0 * SLACK_QUADRATIC;
 
-        // A: rows as documented in the module header
-        let rows = 4 * m + n + 1;
+        // A: N equality rows (ZeroConeT) first, then the inequalities (NonnegativeConeT),
+        // rows as documented in docs/tracking.md
+        let col_d = |k: usize| m + k - 1; // d_k, k = 1..N
+        let col_sigma = m + n;
+        let ineq = 4 * m + 2;
+        let rows = n + ineq;
         let (mut ii, mut jj, mut vv) = (Vec::new(), Vec::new(), Vec::new());
         let mut push = |r: usize, col: usize, v: f64| {
             ii.push(r);
             jj.push(col);
             vv.push(v);
         };
+        for k in 0..n {
+            // d_{k+1} − d_k − dt·u_{m(k)} = 0
+            push(k, col_d(k + 1), 1.0);
+            if k > 0 {
+                push(k, col_d(k), -1.0);
+            }
+            push(k, mi(k), -dt);
+        }
         for i in 0..m {
-            push(i, i, 1.0);
-            push(m + i, i, -1.0);
-            push(2 * m + i, i, 1.0);
-            push(3 * m + i, i, -1.0);
+            push(n + i, i, 1.0);
+            push(n + m + i, i, -1.0);
+            push(n + 2 * m + i, i, 1.0);
+            push(n + 3 * m + i, i, -1.0);
             if i > 0 {
-                push(2 * m + i, i - 1, -1.0);
-                push(3 * m + i, i - 1, 1.0);
+                push(n + 2 * m + i, i - 1, -1.0);
+                push(n + 3 * m + i, i - 1, 1.0);
             }
         }
-        for (k, row) in c.iter().enumerate() {
-            for (i, &ci) in row.iter().enumerate() {
-                if ci != 0.0 {
-                    push(4 * m + k, i, dt * ci);
-                }
-            }
-            push(4 * m + k, m, -1.0);
-        }
-        push(4 * m + n, m, -1.0);
-        let a = CscMatrix::new_from_triplets(rows, m + 1, ii, jj, vv);
-        let cones = vec![NonnegativeConeT(rows)];
+        // d_N − σ ≤ s_stop − s_0: the stop rows of d_1..d_{N−1} are implied (u ≥ 0 makes d
+        // nondecreasing), so they are left out
+        push(n + 4 * m, col_d(n), 1.0);
+        push(n + 4 * m, col_sigma, -1.0);
+        push(n + 4 * m + 1, col_sigma, -1.0);
+        let a = CscMatrix::new_from_triplets(rows, m + n + 1, ii, jj, vv);
+        let cones = vec![ZeroConeT(n), NonnegativeConeT(ineq)];
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
             .presolve_enable(false)
@@ -279,6 +315,10 @@ impl Mpc {
             .tol_gap_rel(1e-6)
             .tol_feas(1e-6)
             .tol_ktratio(1e-5)
+            // the sparse KKT system is well conditioned enough that iterative refinement buys
+            // nothing: without it the episode costs ~40 % fewer instructions and the
+            // commands are as close to the tight-tolerance optimum (docs/tracking.md)
+            .iterative_refinement_enable(false)
             .build()
             .map_err(|_| TrackingError::SolverSettings)?;
         Ok(Self {
@@ -292,9 +332,9 @@ impl Mpc {
             w2: cfg.w_curvature,
             w3,
             w_smooth: ws,
-            c,
             count,
             p_base,
+            p_condensed_abs,
             a,
             cones,
             settings,
@@ -393,38 +433,46 @@ impl Mpc {
         }
         let mut pv = self.p_base.clone();
         for (i, w) in kw.iter().enumerate() {
-            pv[up(i, i)] += 2.0 * self.w2 * w;
+            pv[p_u_diag(i)] += 2.0 * self.w2 * w;
         }
-        let mut q = vec![0.0; m + 1];
+        // q = [q_u; q_d; q_σ]
+        let mut q = vec![0.0; m + n + 1];
         for (i, qi) in q.iter_mut().take(m).enumerate() {
-            let ce: f64 = self
-                .c
-                .iter()
-                .enumerate()
-                .map(|(k, r)| r[i] * e[k + 1])
-                .sum();
-            *qi = -2.0 * self.w1 * dt * ce - 2.0 * self.w3 * vmax * self.count[i];
+            *qi = -2.0 * self.w3 * vmax * self.count[i];
         }
         q[0] -= 2.0 * self.w_smooth * v_prev;
-        // exact-penalty weight: above any multiplier of the stop rows
-        let grad_bound: f64 = q[..m].iter().map(|x| x.abs()).sum::<f64>()
-            + vmax * pv[..pv.len() - 1].iter().map(|x| x.abs()).sum::<f64>() * 2.0;
-        q[m] = 10.0 * (1.0 + grad_bound / dt);
+        for k in 1..=n {
+            q[m + k - 1] = -2.0 * self.w1 * e[k];
+        }
+        // exact-penalty weight ρ1, above any multiplier of the stop rows: the same bound as
+        // for the condensed QP in u alone, 10·(1 + (‖q_c‖₁ + 2·v_max·Σ|P_c|)/dt) with
+        // q_c = q_u − 2·w1·dt·Cᵀe and P_c the condensed Hessian's upper triangle (whose
+        // curvature part is the nonnegative diagonal 2·w2·kw)
+        let mut q_c_abs = 0.0;
+        for (i, qi) in q.iter().take(m).enumerate() {
+            let ce: f64 = (0..n).map(|k| steps_using(k, i, m) * e[k + 1]).sum();
+            q_c_abs += (qi - 2.0 * self.w1 * dt * ce).abs();
+        }
+        let p_c_abs = self.p_condensed_abs + 2.0 * self.w2 * kw.iter().sum::<f64>();
+        let grad_bound = q_c_abs + vmax * p_c_abs * 2.0;
+        q[m + n] = 10.0 * (1.0 + grad_bound / dt);
 
-        let mut b = vec![0.0; 4 * m + n + 1];
-        for i in 0..m {
-            b[i] = vmax;
-            b[m + i] = 0.0;
-            b[2 * m + i] = self.a_max * dt;
-            b[3 * m + i] = self.d_max * dt;
+        // b: equality rows 0 (d_0 = 0), then the inequalities
+        let mut b = vec![0.0; n + 4 * m + 2];
+        {
+            let bi = &mut b[n..];
+            for i in 0..m {
+                bi[i] = vmax;
+                bi[m + i] = 0.0;
+                bi[2 * m + i] = self.a_max * dt;
+                bi[3 * m + i] = self.d_max * dt;
+            }
+            bi[2 * m] += v_prev;
+            bi[3 * m] -= v_prev;
+            let reach = vmax * dt * n as f64 + 100.0; // never binding
+            bi[4 * m] = gap.min(reach);
+            bi[4 * m + 1] = 0.0;
         }
-        b[2 * m] += v_prev;
-        b[3 * m] -= v_prev;
-        let reach = vmax * dt * n as f64 + 100.0; // never binding
-        for k in 0..n {
-            b[4 * m + k] = gap.min(reach);
-        }
-        b[4 * m + n] = 0.0;
 
         if !(pv.iter().all(|x| x.is_finite())
             && q.iter().all(|x| x.is_finite())
@@ -457,11 +505,11 @@ impl Mpc {
             return self.fallback(v_now, FallbackReason::Solver(status), t0, iters);
         }
         let x = &solver.solution.x;
-        if x.len() != m + 1 || !x.iter().all(|v| v.is_finite()) {
+        if x.len() != m + n + 1 || !x.iter().all(|v| v.is_finite()) {
             return self.fallback(v_now, FallbackReason::NonFiniteSolution, t0, iters);
         }
         let u: Vec<f64> = x[..m].iter().map(|v| v.clamp(0.0, vmax)).collect();
-        let stop_slack = x[m].max(0.0);
+        let stop_slack = x[m + n].max(0.0);
         let speeds: Vec<f64> = (0..n).map(|k| u[k.min(m - 1)]).collect();
         MpcOutput {
             speed_cmd: speeds[0],
@@ -473,19 +521,23 @@ impl Mpc {
         }
     }
 
-    /// P (upper triangle, CSC) from its values in CSC order.
+    /// P (upper triangle, CSC) from its values in CSC order: column u_0 holds (0, 0), column
+    /// u_i (i ≥ 1) holds (i−1, i) and (i, i) (the smoothing band), the columns of d_1..d_N
+    /// and σ only their diagonal.
     fn p_matrix(&self, nzval: Vec<f64>) -> CscMatrix<f64> {
-        let m = self.m;
-        let mut colptr = Vec::with_capacity(m + 2);
+        let (m, n) = (self.m, self.n);
+        let dim = m + n + 1;
+        let mut colptr = Vec::with_capacity(dim + 1);
         let mut rowval = Vec::with_capacity(nzval.len());
         colptr.push(0);
-        for j in 0..m {
-            rowval.extend(0..=j);
+        for j in 0..dim {
+            if j > 0 && j < m {
+                rowval.push(j - 1);
+            }
+            rowval.push(j);
             colptr.push(rowval.len());
         }
-        rowval.push(m);
-        colptr.push(rowval.len());
-        CscMatrix::new(m + 1, m + 1, colptr, rowval, nzval)
+        CscMatrix::new(dim, dim, colptr, rowval, nzval)
     }
 }
 
