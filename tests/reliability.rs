@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 use prrtc::geometry::P;
 use prrtc::planning::validity::Checker;
 use prrtc::planning::{self, PlanStatus, Problem, polyline_states, tangent};
@@ -77,7 +78,7 @@ fn shipped_texts() -> Vec<String> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, rng_seed: RngSeed::Fixed(0x5eed_2026), ..ProptestConfig::default() })]
 
     /// Arbitrary bytes: `Ok` or a clear error, never a panic.
     #[test]
@@ -158,7 +159,7 @@ fn random_world(obstacles: &[(f64, f64, f64, u8)]) -> Option<World> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, rng_seed: RngSeed::Fixed(0x5eed_2027), ..ProptestConfig::default() })]
 
     /// Every planner returns a path valid at 4x finer resolution, or `NoPath` within its
     /// budget; it never panics.

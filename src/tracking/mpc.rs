@@ -508,7 +508,19 @@ impl Mpc {
         if x.len() != m + n + 1 || !x.iter().all(|v| v.is_finite()) {
             return self.fallback(v_now, FallbackReason::NonFiniteSolution, t0, iters);
         }
-        let u: Vec<f64> = x[..m].iter().map(|v| v.clamp(0.0, vmax)).collect();
+        // Project the solution exactly onto the speed bounds and the rate limits: the
+        // interior-point solution meets them only to the solver tolerance (~1e-6 m/s), and
+        // the commands must never exceed them.
+        let (up, down) = (self.a_max * self.dt, self.d_max * self.dt);
+        let mut prev = v_prev;
+        let u: Vec<f64> = x[..m]
+            .iter()
+            .map(|&v| {
+                let w = v.clamp(prev - down, prev + up).clamp(0.0, vmax);
+                prev = w;
+                w
+            })
+            .collect();
         let stop_slack = x[m + n].max(0.0);
         let speeds: Vec<f64> = (0..n).map(|k| u[k.min(m - 1)]).collect();
         MpcOutput {
