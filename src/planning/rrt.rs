@@ -24,8 +24,8 @@ impl Planner for Rrt {
 
     fn solve(&self, problem: &Problem, rng: &mut PlanRng) -> Solution {
         let mut run = Run::new(problem, rng);
+        let checker = Checker::all(problem);
         let all: Vec<usize> = (0..problem.obstacles.len()).collect();
-        let checker = Checker::new(problem, &all);
         if let Some(s) = run.precheck(&checker) {
             return Solution::failed(s, run);
         }
