@@ -358,7 +358,7 @@ impl Tree {
         } else {
             steering.speed
         };
-        let l = checker_wheelbase(checker);
+        let l = checker.vehicle().wheelbase;
         let used = self.used[near];
         // steering may change by at most max_steer_rate·δT from the parent's motion
         let prev = self.nodes[near].steer;
@@ -424,8 +424,4 @@ impl Tree {
         }
         Extend::Trapped
     }
-}
-
-fn checker_wheelbase(c: &Checker) -> f64 {
-    c.vehicle().wheelbase
 }
