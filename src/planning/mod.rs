@@ -13,6 +13,7 @@
 //! attempt.
 
 pub mod bezier;
+pub mod join;
 pub mod ppm;
 pub mod problem;
 pub mod prrtc;

@@ -18,11 +18,20 @@
 //! 6. The parts are concatenated and smoothed piecewise ([`super::bezier`]).
 //!
 //! Deviations from the paper, each for a stated reason:
-//! - The two leaves that reached G are joined by a checked straight segment when they are
-//!   within 2·r_goal of each other with headings within [`super::JOIN_HEADING_TOL`];
-//!   otherwise the destination tree *connects* greedily to the start tree's leaf (the
-//!   RRT-Connect step), so that the parts join into a drivable path rather than two
-//!   branches that merely end near G.
+//! - *Connect(T1, T2)* is a join ([`super::join`]): a short, curvature-bounded Dubins
+//!   curve, collision-checked, from a node of the start tree to a node of the destination
+//!   tree. Two bicycle trees never meet exactly in position and heading, so the trees are
+//!   joined as soon as *any* pair of their nodes within [`JOIN_REACH`] tree motions can be
+//!   joined, not only the two leaves at G; the start tree stops growing when it reaches G
+//!   or meets the destination tree, the destination tree when it meets the start tree.
+//!   G steers both trees (it is the centre of the map they sample), it need not lie on the
+//!   joined path.
+//! - *Tree reuse.* The hindered path is the branch of a tree that already cost iterations;
+//!   its motions that stay valid with the hindering obstacle considered seed the new trees:
+//!   its longest valid prefix seeds the start tree, its longest valid suffix (read backwards,
+//!   each forward motion being a reversed motion of the destination tree) seeds the
+//!   destination tree when the segment ends in the destination region. Seeded nodes cost
+//!   no iterations; every iteration spent growing from them is counted.
 //! - The destination tree grows with the reversed bicycle model (the paper's Algorithm 2
 //!   grows `PRRT(x_d, x_g1)` forward, which would produce a path driving away from D).
 //! - Recursion depth is bounded (8) and every tree shares the plan's iteration budget; each
@@ -34,8 +43,9 @@
 //! - Candidate goals that fall inside an obstacle's inflated region or off the road are
 //!   skipped before any tree is grown.
 
+use super::join;
 use super::tangent;
-use super::tree::Tree;
+use super::tree::{Extend, NodeIndex, Steering, Tree};
 use super::validity::{Checker, Hit};
 use super::{JOIN_HEADING_TOL, PlanRng, PlanStatus, Planner, Problem, Run, Solution, Target};
 use crate::geometry::P;
@@ -52,6 +62,12 @@ const SEARCH_SHARE: f64 = 0.5;
 
 /// At most this many intermediate goals are tried per hindering obstacle.
 const MAX_CANDIDATES: usize = 16;
+
+/// Trees join across at most this many tree motions (search radius of [`find_join`]).
+const JOIN_REACH: f64 = 3.0;
+
+/// Join candidates collision-checked per node at most.
+const JOIN_TRIES: usize = 4;
 
 /// A path part: node states and dense states, forward-driving.
 struct Part {
@@ -147,6 +163,7 @@ impl Ctx<'_> {
         );
         let id = reached?;
         let (nodes, dense) = tree.path(id, &checker, &run.steering);
+        let seed = Seed::from_branch(&tree, id);
         let mut part = Part { nodes, dense };
         if self.first {
             run.trace.initial_path = part.dense.iter().map(|s| P::new(s.x, s.y)).collect();
@@ -154,7 +171,7 @@ impl Ctx<'_> {
         }
         if goal.heading.is_some() {
             // a posed sub-goal: join exactly onto the goal root
-            self.append_join(&mut part, &goal_root, &checker)?;
+            self.append_join(&mut part, &goal_root, &checker, &run.steering)?;
         }
         let Some(hit) = self.first_obstacle(&part.dense, &considered) else {
             return Some(part);
@@ -172,7 +189,17 @@ impl Ctx<'_> {
             if run.exhausted() || self.over_limit(run) {
                 return None;
             }
-            if let Some(p) = self.via(run, start, goal, goal_root, g, &cons, &cons_checker, depth) {
+            if let Some(p) = self.via(
+                run,
+                start,
+                goal,
+                goal_root,
+                g,
+                &cons,
+                &cons_checker,
+                &seed,
+                depth,
+            ) {
                 run.trace.chosen_goals.push(g);
                 return Some(p);
             }
@@ -207,13 +234,16 @@ impl Ctx<'_> {
         let (nodes, dense) = tree.path(id, self.all, &run.steering);
         let mut part = Part { nodes, dense };
         if goal.heading.is_some() {
-            self.append_join(&mut part, &goal_root, self.all)?;
+            self.append_join(&mut part, &goal_root, self.all, &run.steering)?;
         }
         Some(part)
     }
 
-    /// Tries one intermediate goal `g`: forward tree start → g, reversed tree goal_root →
-    /// forward leaf, then repairs broken parts recursively.
+    /// Tries one intermediate goal `g`: a forward tree from `start` grows toward g, then a
+    /// reversed tree from the destination grows toward g until one of its nodes can be
+    /// joined onto the forward tree; broken parts are then repaired recursively. Both trees
+    /// start from the parts of the hindered path `seed` that stay valid (see the module
+    /// docs).
     #[allow(clippy::too_many_arguments)]
     fn via(
         &mut self,
@@ -224,6 +254,7 @@ impl Ctx<'_> {
         g: P,
         cons: &[usize],
         checker: &Checker,
+        seed: &Seed,
         depth: usize,
     ) -> Option<Part> {
         let problem = run.problem;
@@ -233,35 +264,70 @@ impl Ctx<'_> {
             radius: problem.config.connect_distance.max(1.0),
             heading: None,
         };
-        let s1 = run.sampler(g, cons, true);
+        // trees join across at most JOIN_REACH tree motions
+        let join_r = JOIN_REACH * run.steering.speed * run.steering.dt;
         let mut t1 = Tree::with_steer(start, false, start_steer(problem, &start));
-        let r1 = run.grow(&mut t1, checker, &s1, &t1_target, sub);
+        seed.prefix_into(&mut t1, checker, &run.steering);
+        // (a posed sub-goal must be joined at its root exactly, so only a destination
+        // region lets the reversed tree start from the seed's end)
+        let seeded = goal
+            .heading
+            .is_none()
+            .then(|| seed.suffix_tree(checker, &run.steering))
+            .flatten();
+        let mut t2 = seeded.unwrap_or_else(|| Tree::new(goal_root, true));
+        // the start tree grows toward g; it may meet the (seeded) destination tree first
+        let s1 = run.sampler(g, cons, true);
+        let idx2 = NodeIndex::new(&t2);
+        let steering = run.steering.clone();
+        let end1 = seeded_join(&t1, &t2, &idx2, join_r, checker, &steering)
+            .map(|(i, j)| (i, Some(j)))
+            .or_else(|| {
+                grow_joining(run, &mut t1, checker, &s1, &t1_target, sub, |t, i| {
+                    find_join(t, i, &t2, &idx2, join_r, checker, &steering)
+                })
+            });
         run.record(
             &t1,
             format!("start→intermediate goal ({:.1}, {:.1})", g.x, g.y),
         );
-        let leaf1 = r1?;
-        let leaf1_state = t1.nodes()[leaf1].state;
-        // the destination tree grows (reversed) toward the same intermediate goal, sampling
-        // the same map (a sampler is immutable, and rebuilding it would give the same one)
-        let mut t2 = Tree::new(goal_root, true);
-        let mut r2 = run.grow(&mut t2, checker, &s1, &t1_target, sub);
-        if let Some(l2) = r2 {
-            let s2 = t2.nodes()[l2].state;
-            let close = ((s2.x - leaf1_state.x).powi(2) + (s2.y - leaf1_state.y).powi(2)).sqrt()
-                <= 2.0 * t1_target.radius;
-            let aligned = crate::vehicle::wrap_angle(s2.heading - leaf1_state.heading).abs()
-                <= JOIN_HEADING_TOL;
-            if !(close && aligned && joinable(&leaf1_state, &s2, checker)) {
-                // RRT-Connect step: the destination tree connects greedily to the start leaf
-                r2 = super::rrt_connect::connect(run, &mut t2, &leaf1_state, checker);
+        let Some((leaf1, partner)) = end1 else {
+            run.record(
+                &t2,
+                format!("destination→intermediate goal ({:.1}, {:.1})", g.x, g.y),
+            );
+            return None;
+        };
+        // the destination tree grows (reversed) toward the same goal, sampling the same map,
+        // until one of its nodes can be joined onto the start tree
+        let (leaf1, leaf2) = match partner {
+            Some(j) => (leaf1, Some(j)),
+            None => {
+                let idx1 = NodeIndex::new(&t1);
+                let nowhere = Target {
+                    pos: P::new(f64::NAN, f64::NAN),
+                    radius: -1.0,
+                    heading: None,
+                };
+                match seeded_join(&t2, &t1, &idx1, join_r, checker, &steering) {
+                    Some((j, i)) => (i, Some(j)),
+                    None => {
+                        let r = grow_joining(run, &mut t2, checker, &s1, &nowhere, sub, |t, j| {
+                            find_join(t, j, &t1, &idx1, join_r, checker, &steering)
+                        });
+                        match r {
+                            Some((j, Some(i))) => (i, Some(j)),
+                            _ => (leaf1, None),
+                        }
+                    }
+                }
             }
-        }
+        };
         run.record(
             &t2,
             format!("destination→intermediate goal ({:.1}, {:.1})", g.x, g.y),
         );
-        let leaf2 = r2?;
+        let leaf2 = leaf2?;
         let (n1, d1) = t1.path(leaf1, checker, &run.steering);
         let (n2, d2) = t2.path(leaf2, checker, &run.steering);
         let mut p1 = Part {
@@ -274,7 +340,7 @@ impl Ctx<'_> {
         };
         let leaf2_state = p2.nodes[0];
         // join leaf1 → leaf2
-        self.append_join(&mut p1, &leaf2_state, checker)?;
+        self.append_join(&mut p1, &leaf2_state, checker, &run.steering)?;
         let p1_broken = self.first_obstacle(&p1.dense, cons).is_some();
         let p2_broken = self.first_obstacle(&p2.dense, cons).is_some();
         let p1 = if p1_broken {
@@ -296,11 +362,23 @@ impl Ctx<'_> {
         Some(concat(p1, p2))
     }
 
-    /// Appends a checked straight join from the part's last state to `to`.
-    fn append_join(&self, part: &mut Part, to: &State, checker: &Checker) -> Option<()> {
+    /// Appends a checked join from the part's last state to `to`: a [`join::join`] curve,
+    /// else a straight segment whose bearing is within [`JOIN_HEADING_TOL`] of both headings.
+    fn append_join(
+        &self,
+        part: &mut Part,
+        to: &State,
+        checker: &Checker,
+        steering: &Steering,
+    ) -> Option<()> {
         let last = *part.nodes.last()?;
         let d = ((to.x - last.x).powi(2) + (to.y - last.y).powi(2)).sqrt();
         if d < 1e-9 {
+            return Some(());
+        }
+        if let Some(j) = join::join(&last, to, checker, steering) {
+            part.dense.extend(j.dense);
+            part.nodes.extend(j.nodes);
             return Some(());
         }
         let js = checker.join_states(&last, to);
@@ -404,9 +482,136 @@ fn goal_usable(g: &P, problem: &Problem) -> bool {
         .all(|o| o.shape.signed_distance(g) >= need)
 }
 
-/// Whether a straight join from `a` to `b` is valid.
-fn joinable(a: &State, b: &State, checker: &Checker) -> bool {
-    Checker::join_is_forward(a, b) && checker.join_states(a, b).iter().all(|s| checker.valid(s))
+/// The branch of a segment's tree that reached its goal: the hindered path, kept so that
+/// the trees around the hindering obstacle can reuse its valid parts.
+struct Seed {
+    /// Node states, root first.
+    states: Vec<State>,
+    /// `motions[k]`: the (steering [rad], duration [s]) that reached `states[k]` from
+    /// `states[k − 1]` (`motions[0]` is the root's and unused).
+    motions: Vec<(f64, f64)>,
+}
+
+impl Seed {
+    fn from_branch(tree: &Tree, id: usize) -> Self {
+        let nodes = tree.nodes();
+        let br = tree.branch(id);
+        Seed {
+            states: br.iter().map(|&i| nodes[i].state).collect(),
+            motions: br.iter().map(|&i| (nodes[i].steer, nodes[i].dt)).collect(),
+        }
+    }
+
+    /// Adds to the forward tree `t` (rooted where the seed starts) the seed's longest
+    /// prefix whose motions are valid under `checker`.
+    fn prefix_into(&self, t: &mut Tree, checker: &Checker, steering: &Steering) {
+        if self.states.first() != Some(&t.nodes()[0].state) {
+            return;
+        }
+        let mut parent = 0;
+        for k in 1..self.states.len() {
+            let (steer, dt) = self.motions[k];
+            if !checker.arc_valid(&self.states[k - 1], steering.speed, steer, dt) {
+                break;
+            }
+            parent = t.attach(parent, self.states[k], steer, dt, steering);
+        }
+    }
+
+    /// A reversed tree rooted at the seed's end (a state inside the destination region)
+    /// holding the seed's longest suffix whose states and motions are valid under
+    /// `checker`; `None` when the end itself is invalid.
+    fn suffix_tree(&self, checker: &Checker, steering: &Steering) -> Option<Tree> {
+        let n = self.states.len();
+        let last = *self.states.last()?;
+        if n < 2 || !checker.valid(&last) {
+            return None;
+        }
+        let mut t = Tree::new(last, true);
+        let mut parent = 0;
+        for j in (0..n - 1).rev() {
+            let (steer, dt) = self.motions[j + 1];
+            let s = &self.states[j];
+            if !checker.valid(s) || !checker.arc_valid(s, steering.speed, steer, dt) {
+                break;
+            }
+            parent = t.attach(parent, *s, steer, dt, steering);
+        }
+        Some(t)
+    }
+}
+
+/// A node of `other` that node `i` of `t` can be joined to in driving order by a
+/// [`join::join`], searching within `r` [m], nearest first; at most [`JOIN_TRIES`]
+/// candidates that pass the join's length and turning bounds are collision-checked.
+fn find_join(
+    t: &Tree,
+    i: usize,
+    other: &Tree,
+    idx: &NodeIndex,
+    r: f64,
+    checker: &Checker,
+    steering: &Steering,
+) -> Option<usize> {
+    let s = t.nodes()[i].state;
+    let mut tries = 0;
+    for j in idx.within(P::new(s.x, s.y), r) {
+        let o = other.nodes()[j].state;
+        let (a, b) = if t.reversed { (o, s) } else { (s, o) };
+        if !join::plausible(&a, &b, checker, steering) {
+            continue;
+        }
+        if join::join(&a, &b, checker, steering).is_some() {
+            return Some(j);
+        }
+        tries += 1;
+        if tries >= JOIN_TRIES {
+            break;
+        }
+    }
+    None
+}
+
+/// The first pair (node of `t`, node of `other`) that can be joined, over every node of `t`.
+fn seeded_join(
+    t: &Tree,
+    other: &Tree,
+    idx: &NodeIndex,
+    r: f64,
+    checker: &Checker,
+    steering: &Steering,
+) -> Option<(usize, usize)> {
+    (0..t.len()).find_map(|i| find_join(t, i, other, idx, r, checker, steering).map(|j| (i, j)))
+}
+
+/// Grows `tree` for at most `max_iters` iterations, asking `join` after every added node
+/// whether it can be joined to the other tree. Returns the node that was joined (with its
+/// partner) or that reached `target` (with its partner, if any).
+fn grow_joining(
+    run: &mut Run<'_>,
+    tree: &mut Tree,
+    checker: &Checker,
+    sampler: &super::Sampler,
+    target: &Target,
+    max_iters: usize,
+    join: impl Fn(&Tree, usize) -> Option<usize>,
+) -> Option<(usize, Option<usize>)> {
+    let mut local = 0;
+    while local < max_iters && !run.exhausted() {
+        local += 1;
+        run.iterations += 1;
+        let sample = sampler.sample(run.rng)?;
+        match tree.extend(sample, checker, &run.steering, target) {
+            Extend::Trapped => {}
+            Extend::Advanced(id) => {
+                if let Some(j) = join(tree, id) {
+                    return Some((id, Some(j)));
+                }
+            }
+            Extend::Reached(id) => return Some((id, join(tree, id))),
+        }
+    }
+    None
 }
 
 /// The steering at a segment start: the problem's for its own start, else 0.
@@ -423,4 +628,81 @@ fn concat(mut a: Part, b: Part) -> Part {
     a.nodes.extend(b.nodes.into_iter().skip(1));
     a.dense.extend(b.dense.into_iter().skip(1));
     a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::World;
+
+    /// A straight westbound branch through the stopped car of `comparison.ron`.
+    fn through_the_car() -> (Problem, Seed, Steering) {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
+        let problem = Problem::at_start(&World::load(path).unwrap());
+        let steering = Steering::from_problem(&problem);
+        let l = problem.vehicle.wheelbase;
+        let mut s = State {
+            x: -6.0,
+            y: 2.2,
+            heading: std::f64::consts::PI,
+            speed: steering.speed,
+        };
+        let mut states = vec![s];
+        let mut motions = vec![(0.0, 0.0)];
+        for _ in 0..11 {
+            s = crate::vehicle::bicycle_step(&s, steering.speed, 0.0, l, steering.dt);
+            states.push(s);
+            motions.push((0.0, steering.dt));
+        }
+        (problem, Seed { states, motions }, steering)
+    }
+
+    #[test]
+    fn seeded_start_tree_holds_exactly_the_valid_prefix() {
+        let (problem, seed, steering) = through_the_car();
+        let car = Checker::new(&problem, &[0]);
+        let mut t = Tree::new(seed.states[0], false);
+        seed.prefix_into(&mut t, &car, &steering);
+        let n = t.len();
+        assert!(n >= 2 && n < seed.states.len(), "prefix of {n} nodes");
+        for k in 1..n {
+            assert_eq!(t.nodes()[k].state, seed.states[k]);
+            assert_eq!(t.nodes()[k].parent, Some(k - 1));
+        }
+        // the next motion of the seed enters the car's margin
+        let (st, dt) = seed.motions[n];
+        assert!(!car.arc_valid(&seed.states[n - 1], steering.speed, st, dt));
+        // without the car the whole branch is kept
+        let free = Checker::new(&problem, &[]);
+        let mut t = Tree::new(seed.states[0], false);
+        seed.prefix_into(&mut t, &free, &steering);
+        assert_eq!(t.len(), seed.states.len());
+    }
+
+    #[test]
+    fn seeded_destination_tree_drives_the_valid_suffix_forward() {
+        let (problem, seed, steering) = through_the_car();
+        let car = Checker::new(&problem, &[0]);
+        let t = seed
+            .suffix_tree(&car, &steering)
+            .expect("the seed ends past the car");
+        assert!(t.reversed);
+        let m = t.len();
+        assert!(m >= 2 && m < seed.states.len(), "suffix of {m} nodes");
+        // the reversed tree's path from its deepest node reproduces the seed's last m states
+        let (nodes, dense) = t.path(m - 1, &car, &steering);
+        let tail = &seed.states[seed.states.len() - m..];
+        assert_eq!(nodes.len(), m);
+        for (a, b) in nodes.iter().zip(tail) {
+            assert!((a.x - b.x).abs() < 1e-9 && (a.y - b.y).abs() < 1e-9);
+            assert!(crate::vehicle::wrap_angle(a.heading - b.heading).abs() < 1e-9);
+        }
+        assert!(dense.iter().all(|s| car.valid(s)));
+        // the state before the suffix is invalid or its motion is
+        let j = seed.states.len() - m - 1;
+        let (st, dt) = seed.motions[j + 1];
+        assert!(
+            !car.valid(&seed.states[j]) || !car.arc_valid(&seed.states[j], steering.speed, st, dt)
+        );
+    }
 }

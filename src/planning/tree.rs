@@ -159,22 +159,43 @@ impl Tree {
     fn push(&mut self, n: Node) -> usize {
         let id = self.nodes.len();
         self.nodes.push(n);
-        // kiddo refuses more than a bucket of points sharing a coordinate on a split axis;
-        // nudge such points by a negligible amount (the node keeps its exact state).
-        let mut p = [n.state.x, n.state.y];
-        let mut added = false;
-        for k in 0..64 {
-            if self.kd.add(&p, id as u32).is_ok() {
-                added = true;
-                break;
-            }
-            let eps = 1e-9 * (1.0 + p[0].abs().max(p[1].abs())) * (k + 1) as f64;
-            p = [n.state.x + eps, n.state.y - eps];
-        }
+        let (p, added) = kd_add(&mut self.kd, n.state.x, n.state.y, id);
         self.keys.push((p, if added { 0 } else { u8::MAX }));
         self.used.push(0);
         if added {
             self.live += 1;
+        }
+        id
+    }
+
+    /// Adds a node reached from `parent` by the motion (`steer` [rad], `dt` [s]) — a motion
+    /// known to be valid, e.g. one of another tree's edges being reused — and marks that
+    /// steering candidate as used from `parent`. Returns the new node's index.
+    pub fn attach(
+        &mut self,
+        parent: usize,
+        state: State,
+        steer: f64,
+        dt: f64,
+        steering: &Steering,
+    ) -> usize {
+        if let Some(k) = steering
+            .steers
+            .iter()
+            .take(64)
+            .position(|&d| (d - steer).abs() < 1e-12)
+        {
+            self.used[parent] |= 1u64 << k;
+        }
+        let id = self.push(Node {
+            state,
+            parent: Some(parent),
+            steer,
+            dt,
+        });
+        let allowed = steering.allowed_mask(self.nodes[parent].steer);
+        if self.used[parent] & allowed == allowed {
+            self.retire_if(parent, |_| true);
         }
         id
     }
@@ -423,5 +444,49 @@ impl Tree {
             self.trapped(near);
         }
         Extend::Trapped
+    }
+}
+
+/// Adds `(x, y)` to `kd` as item `id`. kiddo refuses more than a bucket of points sharing a
+/// coordinate on a split axis, so such points are nudged by a negligible amount (the node
+/// keeps its exact state). Returns the key used and whether it was added.
+fn kd_add(kd: &mut MutableKdTree<f64, 2>, x: f64, y: f64, id: usize) -> ([f64; 2], bool) {
+    let mut p = [x, y];
+    for k in 0..64 {
+        if kd.add(&p, id as u32).is_ok() {
+            return (p, true);
+        }
+        let eps = 1e-9 * (1.0 + x.abs().max(y.abs())) * (k + 1) as f64;
+        p = [x + eps, y - eps];
+    }
+    (p, false)
+}
+
+/// A kd-tree over the positions of every node of a tree — retired nodes included, since a
+/// node no longer offered for extension is still a valid place to join — for joining
+/// another tree onto it ([`super::prrtc`]).
+pub struct NodeIndex {
+    kd: MutableKdTree<f64, 2>,
+}
+
+impl NodeIndex {
+    /// Indexes the nodes of `tree`.
+    pub fn new(tree: &Tree) -> Self {
+        let mut kd = MutableKdTree::default();
+        for (i, n) in tree.nodes.iter().enumerate() {
+            kd_add(&mut kd, n.state.x, n.state.y, i);
+        }
+        NodeIndex { kd }
+    }
+
+    /// Indices of the nodes within `r` [m] of `p`, nearest first.
+    pub fn within(&self, p: P, r: f64) -> Vec<usize> {
+        let mut hits = self
+            .kd
+            .query(&[p.x, p.y])
+            .within::<SquaredEuclidean<f64>>(r * r)
+            .execute();
+        hits.sort_by(|a, b| a.distance.total_cmp(&b.distance));
+        hits.into_iter().map(|h| h.item as usize).collect()
     }
 }
