@@ -22,6 +22,10 @@ use crate::vehicle::{State, VehicleParams, wrap_angle};
 /// Longest accepted join, as a multiple of the straight distance between its ends.
 pub const MAX_LENGTH_FACTOR: f64 = 1.5;
 
+/// Trees are joined across at most this many tree motions: the search radius for join
+/// partners is `REACH · v · δT`.
+pub const REACH: f64 = 3.0;
+
 /// Largest total turning of a join [rad].
 pub const MAX_TURN: f64 = std::f64::consts::FRAC_PI_2;
 
@@ -33,6 +37,11 @@ pub struct Join {
     pub dense: Vec<State>,
     /// Nodes for the raw path (and the smoothing over it).
     pub nodes: Vec<State>,
+}
+
+/// Search radius for join partners [m] ([`REACH`] tree motions).
+pub fn reach(steering: &Steering) -> f64 {
+    REACH * steering.speed * steering.dt
 }
 
 /// Turning radius of joins [m]: the radius whose steering angle equals the largest
@@ -116,6 +125,29 @@ pub fn join(a: &State, b: &State, checker: &Checker, steering: &Steering) -> Opt
     }
     nodes.push(end);
     Some(Join { dense, nodes })
+}
+
+/// A [`join`] from `a` to `b`, else the straight segment from `a` to `b` when its bearing is
+/// within [`super::JOIN_HEADING_TOL`] of both headings and every state along it is valid.
+pub fn join_or_straight(
+    a: &State,
+    b: &State,
+    checker: &Checker,
+    steering: &Steering,
+) -> Option<Join> {
+    if let Some(j) = join(a, b, checker, steering) {
+        return Some(j);
+    }
+    let dense = checker.join_states(a, b);
+    if !Checker::join_is_forward(a, b) || !dense.iter().all(|s| checker.valid(s)) {
+        return None;
+    }
+    let mut end = *b;
+    end.speed = a.speed;
+    Some(Join {
+        dense,
+        nodes: vec![end],
+    })
 }
 
 #[cfg(test)]

@@ -21,7 +21,7 @@
 //! - *Connect(T1, T2)* is a join ([`super::join`]): a short, curvature-bounded Dubins
 //!   curve, collision-checked, from a node of the start tree to a node of the destination
 //!   tree. Two bicycle trees never meet exactly in position and heading, so the trees are
-//!   joined as soon as *any* pair of their nodes within [`JOIN_REACH`] tree motions can be
+//!   joined as soon as *any* pair of their nodes within [`join::REACH`] tree motions can be
 //!   joined, not only the two leaves at G; the start tree stops growing when it reaches G
 //!   or meets the destination tree, the destination tree when it meets the start tree.
 //!   G steers both trees (it is the centre of the map they sample), it need not lie on the
@@ -62,9 +62,6 @@ const SEARCH_SHARE: f64 = 0.5;
 
 /// At most this many intermediate goals are tried per hindering obstacle.
 const MAX_CANDIDATES: usize = 16;
-
-/// Trees join across at most this many tree motions (search radius of [`find_join`]).
-const JOIN_REACH: f64 = 3.0;
 
 /// Join candidates collision-checked per node at most.
 const JOIN_TRIES: usize = 4;
@@ -264,8 +261,7 @@ impl Ctx<'_> {
             radius: problem.config.connect_distance.max(1.0),
             heading: None,
         };
-        // trees join across at most JOIN_REACH tree motions
-        let join_r = JOIN_REACH * run.steering.speed * run.steering.dt;
+        let join_r = join::reach(&run.steering);
         let mut t1 = Tree::with_steer(start, false, start_steer(problem, &start));
         seed.prefix_into(&mut t1, checker, &run.steering);
         // (a posed sub-goal must be joined at its root exactly, so only a destination
@@ -362,8 +358,8 @@ impl Ctx<'_> {
         Some(concat(p1, p2))
     }
 
-    /// Appends a checked join from the part's last state to `to`: a [`join::join`] curve,
-    /// else a straight segment whose bearing is within [`JOIN_HEADING_TOL`] of both headings.
+    /// Appends a checked join from the part's last state to `to`
+    /// ([`join::join_or_straight`]).
     fn append_join(
         &self,
         part: &mut Part,
@@ -376,19 +372,9 @@ impl Ctx<'_> {
         if d < 1e-9 {
             return Some(());
         }
-        if let Some(j) = join::join(&last, to, checker, steering) {
-            part.dense.extend(j.dense);
-            part.nodes.extend(j.nodes);
-            return Some(());
-        }
-        let js = checker.join_states(&last, to);
-        if !Checker::join_is_forward(&last, to) || !js.iter().all(|s| checker.valid(s)) {
-            return None;
-        }
-        part.dense.extend(js);
-        let mut t = *to;
-        t.speed = last.speed;
-        part.nodes.push(t);
+        let j = join::join_or_straight(&last, to, checker, steering)?;
+        part.dense.extend(j.dense);
+        part.nodes.extend(j.nodes);
         Some(())
     }
 

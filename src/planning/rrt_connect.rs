@@ -3,16 +3,18 @@
 //! One tree grows forward from the start, the other with the **reversed** bicycle model from
 //! the destination (rooted at the destination with its heading), so that the joined path
 //! drives forward. Each iteration extends one tree toward a uniform sample and then lets the
-//! other tree *connect*: extend greedily toward the new node until it is within
-//! `connect_distance` of it with a heading within [`super::JOIN_HEADING_TOL`], or is trapped.
-//! The trees swap roles every iteration. The two branches are joined by a short straight
-//! segment that is checked like any motion. The forward tree reaching the destination disc
-//! on its own also ends the search.
+//! other tree *connect*: extend greedily toward the new node until one of its nodes can be
+//! joined to it, or it is trapped.
+//! The trees swap roles every iteration. The two branches are joined by a short checked
+//! curve ([`super::join`]: a curvature-bounded Dubins curve within three tree motions, else
+//! a straight segment). The forward tree reaching the destination disc on its own also
+//! ends the search.
 //!
-//! Deviation from the holonomic original: "reached" is a distance-and-heading window rather
-//! than exact equality, since two bicycle trees never meet exactly.
+//! Deviation from the holonomic original: the trees "meet" when a checked join exists
+//! rather than at exactly the same state, since two bicycle trees never meet exactly.
 
-use super::tree::{Extend, Tree};
+use super::join;
+use super::tree::{Extend, Steering, Tree};
 use super::validity::Checker;
 use super::{JOIN_HEADING_TOL, PlanRng, PlanStatus, Planner, Problem, Run, Solution, Target};
 use crate::geometry::P;
@@ -86,16 +88,24 @@ impl Planner for RrtConnect {
         };
         let (mut raw, mut dense) = fwd.path(i, &checker, &run.steering);
         let (raw2, dense2) = bwd.path(j, &checker, &run.steering);
-        let a = *raw.last().expect("path has its root");
-        dense.extend(checker.join_states(&a, &raw2[0]));
-        raw.extend(raw2);
+        // the join found by `connect` (deterministic, so it is found again)
+        let join = raw
+            .last()
+            .zip(raw2.first())
+            .and_then(|(a, b)| join::join_or_straight(a, b, &checker, &run.steering));
+        let Some(join) = join else {
+            return Solution::failed(PlanStatus::NoPath, run);
+        };
+        dense.extend(join.dense);
+        raw.extend(join.nodes);
+        raw.extend(raw2.into_iter().skip(1));
         dense.extend(dense2.into_iter().skip(1));
         run.finish(raw, dense, &checker)
     }
 }
 
-/// Extends `tree` greedily toward `to` until it joins it (returns the joining node) or
-/// is trapped. Each extension attempt is one iteration.
+/// Extends `tree` greedily toward `to` until one of its nodes can be joined to it (returns
+/// that node) or it is trapped. Each extension attempt is one iteration.
 pub(crate) fn connect(
     run: &mut Run<'_>,
     tree: &mut Tree,
@@ -108,7 +118,7 @@ pub(crate) fn connect(
         heading: Some((to.heading, JOIN_HEADING_TOL)),
     };
     let mut near = tree.nearest(target.pos);
-    if target.contains(&tree.nodes()[near].state) && joinable(tree, near, to, checker) {
+    if joinable(tree, near, to, checker, &run.steering) {
         return Some(near);
     }
     let mut best = f64::INFINITY;
@@ -120,12 +130,12 @@ pub(crate) fn connect(
         match tree.extend_from(near, target.pos, checker, &run.steering, &target) {
             Extend::Trapped => return None,
             Extend::Reached(id) => {
-                if joinable(tree, id, to, checker) {
-                    return Some(id);
-                }
-                return None;
+                return joinable(tree, id, to, checker, &run.steering).then_some(id);
             }
             Extend::Advanced(id) => {
+                if joinable(tree, id, to, checker, &run.steering) {
+                    return Some(id);
+                }
                 let s = tree.nodes()[id].state;
                 let d = (P::new(s.x, s.y) - target.pos).norm();
                 if d >= best - 1e-6 {
@@ -139,10 +149,13 @@ pub(crate) fn connect(
     None
 }
 
-/// Whether node `i` of `tree` and the state `to` can be joined by a straight checked
-/// segment (in driving order).
-fn joinable(tree: &Tree, i: usize, to: &State, checker: &Checker) -> bool {
+/// Whether node `i` of `tree` and the state `to` are within [`join::reach`] of each other
+/// and can be joined ([`join::join_or_straight`], in driving order).
+fn joinable(tree: &Tree, i: usize, to: &State, checker: &Checker, steering: &Steering) -> bool {
     let s = tree.nodes()[i].state;
+    if (s.x - to.x).hypot(s.y - to.y) > join::reach(steering) {
+        return false;
+    }
     let (a, b) = if tree.reversed { (*to, s) } else { (s, *to) };
-    Checker::join_is_forward(&a, &b) && checker.join_states(&a, &b).iter().all(|q| checker.valid(q))
+    join::join_or_straight(&a, &b, checker, steering).is_some()
 }
