@@ -349,7 +349,7 @@ impl<'a> Run<'a> {
         max_iters: usize,
     ) -> Option<usize> {
         let mut local = 0;
-        while local < max_iters && !self.exhausted() {
+        while local < max_iters && !self.exhausted() && !tree.stuck() {
             local += 1;
             self.iterations += 1;
             let sample = sampler.sample(self.rng)?;

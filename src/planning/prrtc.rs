@@ -31,7 +31,15 @@
 //!   its longest valid prefix seeds the start tree, its longest valid suffix (read backwards,
 //!   each forward motion being a reversed motion of the destination tree) seeds the
 //!   destination tree when the segment ends in the destination region. Seeded nodes cost
-//!   no iterations; every iteration spent growing from them is counted.
+//!   no iterations; every iteration spent growing from them is counted. Likewise a broken
+//!   part under repair is itself the first plan of its segment: it already ignores the
+//!   obstacles not yet considered, so no new tree is grown just to find what hinders it.
+//! - Hopeless work is cut short: a segment whose start (or posed sub-goal root) has no
+//!   valid motion with the hindering obstacle considered, or whose posed root violates its
+//!   margin, fails at once; a tree whose every node has used all its motions stops growing
+//!   ([`Tree::stuck`]); joins must end on a state valid against every detected obstacle
+//!   (the join point lies on the final path whichever part is repaired later); intermediate
+//!   goals inside any safety circle of the hindering obstacle are dropped.
 //! - The destination tree grows with the reversed bicycle model (the paper's Algorithm 2
 //!   grows `PRRT(x_d, x_g1)` forward, which would produce a path driving away from D).
 //! - Recursion depth is bounded (8) and every tree shares the plan's iteration budget; each
@@ -70,6 +78,21 @@ const JOIN_TRIES: usize = 4;
 struct Part {
     nodes: Vec<State>,
     dense: Vec<State>,
+    /// Per node, the tree motion (steering [rad], duration [s]) that reached it; `None` for
+    /// the first node and for nodes reached by a join.
+    motions: Vec<Option<(f64, f64)>>,
+}
+
+impl Part {
+    /// The path of `tree` through node `i`.
+    fn of_tree(tree: &Tree, i: usize, checker: &Checker, steering: &Steering) -> Self {
+        let (nodes, dense) = tree.path(i, checker, steering);
+        Part {
+            nodes,
+            dense,
+            motions: tree.path_motions(i),
+        }
+    }
 }
 
 impl Planner for Prrtc {
@@ -98,6 +121,7 @@ impl Planner for Prrtc {
             goal_root,
             Vec::new(),
             0,
+            None,
         ) {
             Some(part) => run.finish(part.nodes, part.dense, &all),
             None => {
@@ -125,7 +149,9 @@ struct Ctx<'c> {
 impl Ctx<'_> {
     /// Plans a forward path from `start` into `goal` whose end can be continued from
     /// `goal_root` (the root of reversed trees), avoiding every detected obstacle; obstacles
-    /// in `considered` are avoided from the outset.
+    /// in `considered` are avoided from the outset. `initial`, when given, is the first plan
+    /// of the segment (a broken part under repair) instead of a new tree.
+    #[allow(clippy::too_many_arguments)]
     fn segment(
         &mut self,
         run: &mut Run<'_>,
@@ -134,42 +160,52 @@ impl Ctx<'_> {
         goal_root: State,
         considered: Vec<usize>,
         depth: usize,
+        initial: Option<Part>,
     ) -> Option<Part> {
         if depth > MAX_DEPTH || run.exhausted() || self.over_limit(run) {
             return None;
         }
         let problem = run.problem;
         let checker = Checker::new(problem, &considered);
-        let sampler = run.sampler(goal.pos, &considered, true);
-        let mut tree = Tree::with_steer(start, false, start_steer(problem, &start));
-        let budget = if self.first {
-            problem
-                .config
-                .subtree_iterations
-                .max(problem.config.max_iterations / 4)
-        } else {
-            problem.config.subtree_iterations
+        let part = match initial {
+            // a broken part being repaired is already a plan that ignores the obstacles
+            // not yet considered: no new tree is needed to find what hinders it
+            Some(p) => p,
+            None => {
+                let sampler = run.sampler(goal.pos, &considered, true);
+                let mut tree = Tree::with_steer(start, false, start_steer(problem, &start));
+                let budget = if self.first {
+                    problem
+                        .config
+                        .subtree_iterations
+                        .max(problem.config.max_iterations / 4)
+                } else {
+                    problem.config.subtree_iterations
+                };
+                let reached = run.grow(&mut tree, &checker, &sampler, &goal, budget);
+                run.record(
+                    &tree,
+                    format!(
+                        "pRRT {} obstacle(s) considered, depth {depth}",
+                        considered.len()
+                    ),
+                );
+                let mut part = Part::of_tree(&tree, reached?, &checker, &run.steering);
+                if self.first {
+                    run.trace.initial_path = part.dense.iter().map(|s| P::new(s.x, s.y)).collect();
+                    self.first = false;
+                }
+                if goal.heading.is_some() {
+                    // a posed sub-goal: join exactly onto the goal root
+                    self.append_join(&mut part, &goal_root, &checker, &run.steering)?;
+                }
+                part
+            }
         };
-        let reached = run.grow(&mut tree, &checker, &sampler, &goal, budget);
-        run.record(
-            &tree,
-            format!(
-                "pRRT {} obstacle(s) considered, depth {depth}",
-                considered.len()
-            ),
-        );
-        let id = reached?;
-        let (nodes, dense) = tree.path(id, &checker, &run.steering);
-        let seed = Seed::from_branch(&tree, id);
-        let mut part = Part { nodes, dense };
-        if self.first {
-            run.trace.initial_path = part.dense.iter().map(|s| P::new(s.x, s.y)).collect();
-            self.first = false;
-        }
-        if goal.heading.is_some() {
-            // a posed sub-goal: join exactly onto the goal root
-            self.append_join(&mut part, &goal_root, &checker, &run.steering)?;
-        }
+        let seed = Seed {
+            states: part.nodes.clone(),
+            motions: part.motions.clone(),
+        };
         let Some(hit) = self.first_obstacle(&part.dense, &considered) else {
             return Some(part);
         };
@@ -181,6 +217,23 @@ impl Ctx<'_> {
             run.trace.hindering.push(name);
         }
         let cons_checker = Checker::new(problem, &cons);
+        // a posed sub-goal's root is where the reversed trees start: if it violates the
+        // hindering obstacle's margin, no intermediate goal can help
+        if goal.heading.is_some() && !cons_checker.valid(&goal_root) {
+            return None;
+        }
+        // likewise when the segment's start, or a posed sub-goal's root, has no valid motion
+        // at all with the hindering obstacle considered
+        let steering = &run.steering;
+        if !Tree::with_steer(start, false, start_steer(problem, &start)).can_move(
+            0,
+            &cons_checker,
+            steering,
+        ) || (goal.heading.is_some()
+            && !Tree::new(goal_root, true).can_move(0, &cons_checker, steering))
+        {
+            return None;
+        }
         let goals = self.candidate_goals(run, &start, &goal, hit);
         for g in goals {
             if run.exhausted() || self.over_limit(run) {
@@ -228,8 +281,7 @@ impl Ctx<'_> {
         let reached = run.grow(&mut tree, self.all, &sampler, &goal, budget);
         run.record(&tree, "pRRT all obstacles considered (fallback)".into());
         let id = reached?;
-        let (nodes, dense) = tree.path(id, self.all, &run.steering);
-        let mut part = Part { nodes, dense };
+        let mut part = Part::of_tree(&tree, id, self.all, &run.steering);
         if goal.heading.is_some() {
             self.append_join(&mut part, &goal_root, self.all, &run.steering)?;
         }
@@ -276,11 +328,12 @@ impl Ctx<'_> {
         let s1 = run.sampler(g, cons, true);
         let idx2 = NodeIndex::new(&t2);
         let steering = run.steering.clone();
-        let end1 = seeded_join(&t1, &t2, &idx2, join_r, checker, &steering)
+        let checkers = (checker, self.all);
+        let end1 = seeded_join(&t1, &t2, &idx2, join_r, checkers, &steering)
             .map(|(i, j)| (i, Some(j)))
             .or_else(|| {
                 grow_joining(run, &mut t1, checker, &s1, &t1_target, sub, |t, i| {
-                    find_join(t, i, &t2, &idx2, join_r, checker, &steering)
+                    find_join(t, i, &t2, &idx2, join_r, checkers, &steering)
                 })
             });
         run.record(
@@ -305,11 +358,11 @@ impl Ctx<'_> {
                     radius: -1.0,
                     heading: None,
                 };
-                match seeded_join(&t2, &t1, &idx1, join_r, checker, &steering) {
+                match seeded_join(&t2, &t1, &idx1, join_r, checkers, &steering) {
                     Some((j, i)) => (i, Some(j)),
                     None => {
                         let r = grow_joining(run, &mut t2, checker, &s1, &nowhere, sub, |t, j| {
-                            find_join(t, j, &t1, &idx1, join_r, checker, &steering)
+                            find_join(t, j, &t1, &idx1, join_r, checkers, &steering)
                         });
                         match r {
                             Some((j, Some(i))) => (i, Some(j)),
@@ -324,17 +377,13 @@ impl Ctx<'_> {
             format!("destination→intermediate goal ({:.1}, {:.1})", g.x, g.y),
         );
         let leaf2 = leaf2?;
-        let (n1, d1) = t1.path(leaf1, checker, &run.steering);
-        let (n2, d2) = t2.path(leaf2, checker, &run.steering);
-        let mut p1 = Part {
-            nodes: n1,
-            dense: d1,
-        };
-        let p2 = Part {
-            nodes: n2,
-            dense: d2,
-        };
+        let mut p1 = Part::of_tree(&t1, leaf1, checker, &run.steering);
+        let p2 = Part::of_tree(&t2, leaf2, checker, &run.steering);
         let leaf2_state = p2.nodes[0];
+        // the join point is on the final path whichever part gets repaired
+        if !self.all.valid(&leaf2_state) {
+            return None;
+        }
         // join leaf1 → leaf2
         self.append_join(&mut p1, &leaf2_state, checker, &run.steering)?;
         let p1_broken = self.first_obstacle(&p1.dense, cons).is_some();
@@ -345,13 +394,29 @@ impl Ctx<'_> {
                 radius: problem.config.connect_distance,
                 heading: Some((leaf2_state.heading, JOIN_HEADING_TOL)),
             };
-            self.segment(run, start, t, leaf2_state, cons.to_vec(), depth + 1)?
+            self.segment(
+                run,
+                start,
+                t,
+                leaf2_state,
+                cons.to_vec(),
+                depth + 1,
+                Some(p1),
+            )?
         } else {
             p1
         };
         let p2 = if p2_broken {
             let from = *p1.nodes.last()?;
-            self.segment(run, from, goal, goal_root, cons.to_vec(), depth + 1)?
+            self.segment(
+                run,
+                from,
+                goal,
+                goal_root,
+                cons.to_vec(),
+                depth + 1,
+                Some(p2),
+            )?
         } else {
             p2
         };
@@ -374,6 +439,7 @@ impl Ctx<'_> {
         }
         let j = join::join_or_straight(&last, to, checker, steering)?;
         part.dense.extend(j.dense);
+        part.motions.extend(j.nodes.iter().map(|_| None));
         part.nodes.extend(j.nodes);
         Some(())
     }
@@ -407,7 +473,9 @@ impl Ctx<'_> {
             }
             for g in tangent::intermediate_goals(s, d, c, r) {
                 run.trace.intermediate_goals.push(g);
-                if !goal_usable(&g, problem) {
+                // outside every safety circle of the obstacle, not only its own
+                let outside = pois.iter().all(|q| (g - q).norm() >= r - 1e-6);
+                if !outside || !goal_usable(&g, problem) {
                     continue;
                 }
                 let cost = (g - s).norm() + (d - g).norm();
@@ -443,11 +511,9 @@ pub fn points_of_interest(outline: &[P], min_gap: f64) -> Vec<P> {
 
 /// An intermediate goal is usable when it is on the road, inside the bounds and at least
 /// the footprint margin r_s − w/2 (but at least half the width) away from every detected
-/// obstacle. The tangent construction only keeps a goal outside the safety circle of *its*
-/// point of interest; next to a long edge it can lie closer than r_s to the neighbouring
-/// edge points. Such goals are kept (the trees only need to come within `connect_distance`
-/// of a goal, with the footprint checked at the full margin), goals inside or touching an
-/// obstacle are not.
+/// obstacle. (Goals inside any safety circle of the hindering obstacle — next to a long
+/// edge the tangent construction can put a goal inside a neighbouring point's circle — are
+/// dropped before this check, in [`Ctx::candidate_goals`].)
 fn goal_usable(g: &P, problem: &Problem) -> bool {
     let (lo, hi) = problem.bounds;
     if !(g.x.is_finite() && g.y.is_finite()) || g.x < lo.x || g.x > hi.x || g.y < lo.y || g.y > hi.y
@@ -468,35 +534,30 @@ fn goal_usable(g: &P, problem: &Problem) -> bool {
         .all(|o| o.shape.signed_distance(g) >= need)
 }
 
-/// The branch of a segment's tree that reached its goal: the hindered path, kept so that
-/// the trees around the hindering obstacle can reuse its valid parts.
+/// A segment's hindered path, kept so that the trees around the hindering obstacle can
+/// reuse its valid parts.
 struct Seed {
     /// Node states, root first.
     states: Vec<State>,
-    /// `motions[k]`: the (steering [rad], duration [s]) that reached `states[k]` from
-    /// `states[k − 1]` (`motions[0]` is the root's and unused).
-    motions: Vec<(f64, f64)>,
+    /// `motions[k]`: the tree motion (steering [rad], duration [s]) that reached
+    /// `states[k]` from `states[k − 1]`; `None` for the first state and after a join.
+    motions: Vec<Option<(f64, f64)>>,
 }
 
 impl Seed {
-    fn from_branch(tree: &Tree, id: usize) -> Self {
-        let nodes = tree.nodes();
-        let br = tree.branch(id);
-        Seed {
-            states: br.iter().map(|&i| nodes[i].state).collect(),
-            motions: br.iter().map(|&i| (nodes[i].steer, nodes[i].dt)).collect(),
-        }
-    }
-
     /// Adds to the forward tree `t` (rooted where the seed starts) the seed's longest
     /// prefix whose motions are valid under `checker`.
     fn prefix_into(&self, t: &mut Tree, checker: &Checker, steering: &Steering) {
-        if self.states.first() != Some(&t.nodes()[0].state) {
+        let root = t.nodes()[0].state;
+        let same = |a: &State| a.x == root.x && a.y == root.y && a.heading == root.heading;
+        if !self.states.first().is_some_and(same) {
             return;
         }
         let mut parent = 0;
         for k in 1..self.states.len() {
-            let (steer, dt) = self.motions[k];
+            let Some((steer, dt)) = self.motions[k] else {
+                break;
+            };
             if !checker.arc_valid(&self.states[k - 1], steering.speed, steer, dt) {
                 break;
             }
@@ -516,7 +577,9 @@ impl Seed {
         let mut t = Tree::new(last, true);
         let mut parent = 0;
         for j in (0..n - 1).rev() {
-            let (steer, dt) = self.motions[j + 1];
+            let Some((steer, dt)) = self.motions[j + 1] else {
+                break;
+            };
             let s = &self.states[j];
             if !checker.valid(s) || !checker.arc_valid(s, steering.speed, steer, dt) {
                 break;
@@ -536,15 +599,17 @@ fn find_join(
     other: &Tree,
     idx: &NodeIndex,
     r: f64,
-    checker: &Checker,
+    checkers: (&Checker, &Checker),
     steering: &Steering,
 ) -> Option<usize> {
+    let (checker, all) = checkers;
     let s = t.nodes()[i].state;
     let mut tries = 0;
     for j in idx.within(P::new(s.x, s.y), r) {
         let o = other.nodes()[j].state;
         let (a, b) = if t.reversed { (o, s) } else { (s, o) };
-        if !join::plausible(&a, &b, checker, steering) {
+        // the join's end is on the final path whichever part is repaired later
+        if !join::plausible(&a, &b, checker, steering) || !all.valid(&b) {
             continue;
         }
         if join::join(&a, &b, checker, steering).is_some() {
@@ -564,10 +629,10 @@ fn seeded_join(
     other: &Tree,
     idx: &NodeIndex,
     r: f64,
-    checker: &Checker,
+    checkers: (&Checker, &Checker),
     steering: &Steering,
 ) -> Option<(usize, usize)> {
-    (0..t.len()).find_map(|i| find_join(t, i, other, idx, r, checker, steering).map(|j| (i, j)))
+    (0..t.len()).find_map(|i| find_join(t, i, other, idx, r, checkers, steering).map(|j| (i, j)))
 }
 
 /// Grows `tree` for at most `max_iters` iterations, asking `join` after every added node
@@ -583,7 +648,7 @@ fn grow_joining(
     join: impl Fn(&Tree, usize) -> Option<usize>,
 ) -> Option<(usize, Option<usize>)> {
     let mut local = 0;
-    while local < max_iters && !run.exhausted() {
+    while local < max_iters && !run.exhausted() && !tree.stuck() {
         local += 1;
         run.iterations += 1;
         let sample = sampler.sample(run.rng)?;
@@ -612,6 +677,7 @@ fn start_steer(problem: &Problem, s: &State) -> f64 {
 fn concat(mut a: Part, b: Part) -> Part {
     // b starts where a ends (a's last node is b's first)
     a.nodes.extend(b.nodes.into_iter().skip(1));
+    a.motions.extend(b.motions.into_iter().skip(1));
     a.dense.extend(b.dense.into_iter().skip(1));
     a
 }
@@ -634,13 +700,52 @@ mod tests {
             speed: steering.speed,
         };
         let mut states = vec![s];
-        let mut motions = vec![(0.0, 0.0)];
+        let mut motions = vec![None];
         for _ in 0..11 {
             s = crate::vehicle::bicycle_step(&s, steering.speed, 0.0, l, steering.dt);
             states.push(s);
-            motions.push((0.0, steering.dt));
+            motions.push(Some((0.0, steering.dt)));
         }
         (problem, Seed { states, motions }, steering)
+    }
+
+    #[test]
+    fn a_tree_facing_the_car_is_stuck_and_stops_growing() {
+        let (problem, _, steering) = through_the_car();
+        let car = Checker::new(&problem, &[0]);
+        let free = Checker::new(&problem, &[]);
+        let root = State {
+            x: -9.0,
+            y: 2.2,
+            heading: std::f64::consts::PI,
+            speed: steering.speed,
+        };
+        let mut t = Tree::new(root, false);
+        assert!(!t.can_move(0, &car, &steering));
+        assert!(t.can_move(0, &free, &steering));
+        let target = problem.goal;
+        let mut attempts = 0;
+        while !t.stuck() {
+            attempts += 1;
+            assert!(
+                attempts <= steering.steers.len(),
+                "not stuck after {attempts}"
+            );
+            let r = t.extend(
+                P::new(-30.0, 2.2 + attempts as f64 * 0.1),
+                &car,
+                &steering,
+                &target,
+            );
+            assert_eq!(r, Extend::Trapped);
+        }
+        assert_eq!(t.len(), 1);
+        // the planner's growth loop stops at once on a stuck tree
+        let mut rng = <crate::planning::PlanRng as rand::SeedableRng>::seed_from_u64(1);
+        let mut run = Run::new(&problem, &mut rng);
+        let sampler = run.sampler(target.pos, &[0], true);
+        assert_eq!(run.grow(&mut t, &car, &sampler, &target, 100), None);
+        assert_eq!(run.iterations, 0);
     }
 
     #[test]
@@ -656,7 +761,7 @@ mod tests {
             assert_eq!(t.nodes()[k].parent, Some(k - 1));
         }
         // the next motion of the seed enters the car's margin
-        let (st, dt) = seed.motions[n];
+        let (st, dt) = seed.motions[n].unwrap();
         assert!(!car.arc_valid(&seed.states[n - 1], steering.speed, st, dt));
         // without the car the whole branch is kept
         let free = Checker::new(&problem, &[]);
@@ -686,7 +791,7 @@ mod tests {
         assert!(dense.iter().all(|s| car.valid(s)));
         // the state before the suffix is invalid or its motion is
         let j = seed.states.len() - m - 1;
-        let (st, dt) = seed.motions[j + 1];
+        let (st, dt) = seed.motions[j + 1].unwrap();
         assert!(
             !car.valid(&seed.states[j]) || !car.arc_valid(&seed.states[j], steering.speed, st, dt)
         );

@@ -121,6 +121,8 @@ pub struct Tree {
     used: Vec<u64>,
     /// Nodes still in the kd-tree.
     live: usize,
+    /// Every steering candidate allowed from the root has been used.
+    root_exhausted: bool,
     /// Reused buffer for the states of the motion being checked.
     scratch: Vec<State>,
     /// Grown backwards from the destination.
@@ -144,6 +146,7 @@ impl Tree {
             keys: Vec::new(),
             used: Vec::new(),
             live: 0,
+            root_exhausted: false,
             scratch: Vec::new(),
             reversed,
         };
@@ -195,7 +198,7 @@ impl Tree {
         });
         let allowed = steering.allowed_mask(self.nodes[parent].steer);
         if self.used[parent] & allowed == allowed {
-            self.retire_if(parent, |_| true);
+            self.exhausted(parent);
         }
         id
     }
@@ -208,6 +211,22 @@ impl Tree {
             *count += 1;
             *count >= MAX_TRAPS
         });
+    }
+
+    /// Node `i` has used every steering candidate allowed from it: it leaves the index (the
+    /// root stays, marked exhausted).
+    fn exhausted(&mut self, i: usize) {
+        if i == 0 {
+            self.root_exhausted = true;
+        } else {
+            self.retire_if(i, |_| true);
+        }
+    }
+
+    /// Whether the tree can no longer grow: every node but the root has left the index
+    /// and every motion allowed from the root has been tried.
+    pub fn stuck(&self) -> bool {
+        self.live <= 1 && self.root_exhausted
     }
 
     fn retire_if(&mut self, i: usize, cond: impl FnOnce(&mut u8) -> bool) {
@@ -313,6 +332,27 @@ impl Tree {
         (nodes, dense)
     }
 
+    /// The motions along [`Tree::path`]`(i)`: for each of its nodes, the (steering [rad],
+    /// duration [s]) of the forward motion that reaches it from the previous node (`None`
+    /// for the first).
+    pub fn path_motions(&self, i: usize) -> Vec<Option<(f64, f64)>> {
+        let mut br = self.branch(i);
+        let mut out = vec![None];
+        if !self.reversed {
+            out.extend(br[1..].iter().map(|&k| {
+                let n = &self.nodes[k];
+                Some((n.steer, n.dt))
+            }));
+        } else {
+            br.reverse(); // i → root; the motion from child c to its parent is c's own
+            out.extend(br[..br.len() - 1].iter().map(|&k| {
+                let n = &self.nodes[k];
+                Some((n.steer, n.dt))
+            }));
+        }
+        out
+    }
+
     /// The node among the [`NEAREST_K`] nearest to `p` with the smallest approximate
     /// driving cost: Euclidean distance plus `turn_radius` × the angle between the node's
     /// direction of motion and the bearing to `p` (a cheap stand-in for the Dubins
@@ -362,6 +402,24 @@ impl Tree {
         let rmin = checker.vehicle().min_turning_radius();
         let near = self.nearest_aligned(sample, rmin);
         self.extend_from(near, sample, checker, steering, target)
+    }
+
+    /// Whether some steering candidate allowed from node `i` gives a valid motion (a check
+    /// of the node's neighbourhood that draws no sample).
+    pub fn can_move(&self, i: usize, checker: &Checker, steering: &Steering) -> bool {
+        let from = self.nodes[i].state;
+        let v = if self.reversed {
+            -steering.speed
+        } else {
+            steering.speed
+        };
+        let allowed = steering.allowed_mask(self.nodes[i].steer);
+        steering
+            .steers
+            .iter()
+            .enumerate()
+            .filter(|&(k, _)| k < 64 && allowed & (1u64 << k) != 0)
+            .any(|(_, &d)| checker.arc_valid(&from, v, d, steering.dt))
     }
 
     /// Extends from node `near` toward `sample`.
@@ -429,7 +487,7 @@ impl Tree {
                     dt,
                 });
                 if self.used[near] & allowed == allowed {
-                    self.retire_if(near, |_| true);
+                    self.exhausted(near);
                 }
                 return if target.contains(&e) {
                     Extend::Reached(id)
@@ -439,7 +497,7 @@ impl Tree {
             }
         }
         if self.used[near] & allowed == allowed {
-            self.retire_if(near, |_| true);
+            self.exhausted(near);
         } else {
             self.trapped(near);
         }
