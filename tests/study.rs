@@ -484,3 +484,42 @@ fn closed_loop_comparison_counts_episodes() {
     assert!(r.mean_time_to_goal_s.unwrap() > 0.0);
     assert!(cl.table().contains("prrtc"));
 }
+
+#[test]
+fn compare_rows_agree_with_their_runs_and_split_prrtc_iterations() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
+    let w = World::load(path).unwrap();
+    let kinds = [PlannerKind::Prrt, PlannerKind::Prrtc];
+    let problem = Problem::at_start(&w);
+    let (c, runs) = prrtc::study::compare::compare_with_runs(&w, &problem, &kinds, 12);
+    for (row, recs) in c.planners.iter().zip(&runs) {
+        let solved: Vec<f64> = recs
+            .iter()
+            .filter(|r| r.status == prrtc::planning::PlanStatus::Solved)
+            .map(|r| r.iterations as f64)
+            .collect();
+        assert_eq!(row.success_rate, solved.len() as f64 / 12.0);
+        let mean = solved.iter().sum::<f64>() / solved.len() as f64;
+        assert!((row.mean_iterations - mean).abs() < 1e-9, "{}", row.planner);
+    }
+    let prrt = &c.planners[0];
+    assert_eq!(
+        (prrt.mean_initial_iterations, prrt.hindered_rate),
+        (None, None)
+    );
+    let ours = &c.planners[1];
+    let first = ours
+        .mean_initial_iterations
+        .expect("prrtc reports its first tree");
+    let hindered = ours
+        .hindered_rate
+        .expect("prrtc reports how often it was hindered");
+    assert!(first > 0.0 && first <= ours.mean_iterations);
+    assert!((0.0..=1.0).contains(&hindered));
+    // when no run was hindered, the first tree is all there is
+    if hindered == 0.0 {
+        assert_eq!(first, ours.mean_iterations);
+    }
+    let table = c.table();
+    assert!(table.contains("prrtc: ") && table.contains("obstacle-free first tree"));
+}

@@ -86,6 +86,8 @@ pub struct Stats {
     pub wall_time_s: f64,
     /// Smoothing pieces that failed the re-check and fell back.
     pub smoothing_fallbacks: usize,
+    /// pRRT-Connect only: iterations of its first, obstacle-free pRRT tree.
+    pub initial_iterations: Option<usize>,
 }
 
 /// The intermediate-goal construction of pRRT-Connect, for pictures and reports.
@@ -230,6 +232,8 @@ pub(crate) struct Run<'a> {
     pub trees: Vec<TreeRecord>,
     pub tree_sizes: Vec<usize>,
     pub trace: PrrtcTrace,
+    /// Iterations of pRRT-Connect's obstacle-free first tree, once grown.
+    pub initial_iterations: Option<usize>,
     ppm_cache: PpmCache,
     started: Instant,
     deadline: Option<f64>,
@@ -246,6 +250,7 @@ impl<'a> Run<'a> {
             trees: Vec::new(),
             tree_sizes: Vec::new(),
             trace: PrrtcTrace::default(),
+            initial_iterations: None,
             ppm_cache: PpmCache::default(),
             started: Instant::now(),
             deadline: problem.config.max_time_ms.map(|ms| ms / 1000.0),
@@ -265,6 +270,7 @@ impl<'a> Run<'a> {
             tree_sizes: self.tree_sizes.clone(),
             wall_time_s: self.started.elapsed().as_secs_f64(),
             smoothing_fallbacks: 0,
+            initial_iterations: self.initial_iterations,
         }
     }
 

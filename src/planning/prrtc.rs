@@ -193,6 +193,7 @@ impl Ctx<'_> {
                 let mut part = Part::of_tree(&tree, reached?, &checker, &run.steering);
                 if self.first {
                     run.trace.initial_path = part.dense.iter().map(|s| P::new(s.x, s.y)).collect();
+                    run.initial_iterations = Some(run.iterations);
                     self.first = false;
                 }
                 if goal.heading.is_some() {

@@ -22,6 +22,13 @@ pub struct CompareRow {
     pub median_planning_time_ms: f64,
     /// Mean smoothed path length over the solved runs [m].
     pub mean_path_length_m: f64,
+    /// pRRT-Connect only (else `null`): mean iterations of its first, obstacle-free pRRT
+    /// tree over the solved runs — the part of `mean_iterations` spent before any
+    /// intermediate goal.
+    pub mean_initial_iterations: Option<f64>,
+    /// pRRT-Connect only (else `null`): fraction of the solved runs whose obstacle-free
+    /// path was hindered, so that intermediate goals were built.
+    pub hindered_rate: Option<f64>,
 }
 
 /// The whole table.
@@ -96,6 +103,8 @@ pub fn compare_with_runs(
             let mut times = Vec::new();
             let mut lengths = Vec::new();
             let mut ok = 0usize;
+            let mut initial = Vec::new();
+            let mut hindered = 0usize;
             let mut recs = Vec::new();
             for seed in 0..runs as u64 {
                 let sol = planning::plan(k, problem, seed);
@@ -106,6 +115,10 @@ pub fn compare_with_runs(
                     ok += 1;
                     iters_ok.push(sol.stats.iterations as f64);
                     lengths.push(sol.path_length());
+                    if let Some(i) = sol.stats.initial_iterations {
+                        initial.push(i as f64);
+                        hindered += usize::from(!sol.trace.hindering.is_empty());
+                    }
                 }
                 recs.push(RunRecord {
                     seed,
@@ -129,6 +142,9 @@ pub fn compare_with_runs(
                 mean_iterations_all: mean(&iters_all),
                 median_planning_time_ms: median(&mut times),
                 mean_path_length_m: mean(&lengths),
+                mean_initial_iterations: (!initial.is_empty()).then(|| mean(&initial)),
+                hindered_rate: (!initial.is_empty())
+                    .then(|| hindered as f64 / initial.len() as f64),
             }
         })
         .collect();
@@ -169,6 +185,17 @@ impl Comparison {
                 r.median_planning_time_ms,
                 r.mean_path_length_m
             ));
+        }
+        for r in &self.planners {
+            if let (Some(i), Some(h)) = (r.mean_initial_iterations, r.hindered_rate) {
+                s.push_str(&format!(
+                    "{}: {:.1} of its mean iterations are the obstacle-free first tree; \
+                     hindered in {:.0}% of solved runs\n",
+                    r.planner,
+                    i,
+                    h * 100.0
+                ));
+            }
         }
         s
     }
