@@ -39,7 +39,9 @@
 //!   margin, fails at once; a tree whose every node has used all its motions stops growing
 //!   ([`Tree::stuck`]); joins must end on a state valid against every detected obstacle
 //!   (the join point lies on the final path whichever part is repaired later); intermediate
-//!   goals inside any safety circle of the hindering obstacle are dropped.
+//!   goals inside any safety circle of the hindering obstacle are dropped; a segment whose
+//!   search already failed (same start, goal root and considered obstacles) is not searched
+//!   again.
 //! - The destination tree grows with the reversed bicycle model (the paper's Algorithm 2
 //!   grows `PRRT(x_d, x_g1)` forward, which would produce a path driving away from D).
 //! - Recursion depth is bounded (8) and every tree shares the plan's iteration budget; each
@@ -113,6 +115,7 @@ impl Planner for Prrtc {
             first: true,
             search_limit: (problem.config.max_iterations as f64 * SEARCH_SHARE) as usize,
             searching: true,
+            failed: Vec::new(),
         };
         match ctx.segment(
             &mut run,
@@ -144,6 +147,9 @@ struct Ctx<'c> {
     /// Iterations the intermediate-goal search may use before the fallback takes over.
     search_limit: usize,
     searching: bool,
+    /// Segments whose intermediate-goal search already failed, as (start, goal root,
+    /// considered obstacles): the same search is not repeated.
+    failed: Vec<(State, State, Vec<usize>)>,
 }
 
 impl Ctx<'_> {
@@ -163,6 +169,10 @@ impl Ctx<'_> {
         initial: Option<Part>,
     ) -> Option<Part> {
         if depth > MAX_DEPTH || run.exhausted() || self.over_limit(run) {
+            return None;
+        }
+        let key = (start, goal_root, considered.clone());
+        if self.failed.contains(&key) {
             return None;
         }
         let problem = run.problem;
@@ -254,6 +264,9 @@ impl Ctx<'_> {
                 run.trace.chosen_goals.push(g);
                 return Some(p);
             }
+        }
+        if !run.exhausted() && !self.over_limit(run) {
+            self.failed.push(key);
         }
         None
     }
