@@ -61,20 +61,65 @@ pub fn plausible(a: &State, b: &State, checker: &Checker, steering: &Steering) -
     shortest(a, b, join_radius(checker.vehicle(), steering)).is_some()
 }
 
+/// A join's geometry.
+enum Curve {
+    Dubins(DubinsPath),
+    /// A straight segment from `from` along `heading` [rad].
+    Straight {
+        from: State,
+        heading: f64,
+    },
+}
+
+impl Curve {
+    /// Position [m] and heading [rad] at arclength `t` [m].
+    fn sample(&self, t: f64) -> (f64, f64, f64) {
+        match self {
+            Curve::Dubins(p) => {
+                let q = p.sample(t);
+                (q.x(), q.y(), wrap_angle(q.rot()))
+            }
+            Curve::Straight { from, heading } => (
+                from.x + t * heading.cos(),
+                from.y + t * heading.sin(),
+                *heading,
+            ),
+        }
+    }
+}
+
+/// Bearing mismatch below which `a → b` counts as one straight line [rad].
+const ALIGNED: f64 = 1e-6;
+
 /// The shortest curve–straight–curve path from `a` to `b` with radius `rho` [m] when it
-/// meets the length and turning bounds, with its length [m] and total turning [rad].
-fn shortest(a: &State, b: &State, rho: f64) -> Option<(DubinsPath, f64, f64)> {
+/// meets the length and turning bounds, with its length [m] and total turning [rad]. Two
+/// poses on one straight line join by that line (the crate can report a zero-length arc
+/// there as a full turn).
+fn shortest(a: &State, b: &State, rho: f64) -> Option<(Curve, f64, f64)> {
     let d = (b.x - a.x).hypot(b.y - a.y);
     if !(d.is_finite() && rho.is_finite() && d >= 1e-9) {
         return None;
+    }
+    let bearing = (b.y - a.y).atan2(b.x - a.x);
+    if wrap_angle(bearing - a.heading).abs() < ALIGNED
+        && wrap_angle(bearing - b.heading).abs() < ALIGNED
+    {
+        let line = Curve::Straight {
+            from: *a,
+            heading: bearing,
+        };
+        return Some((line, d, 0.0));
     }
     let q0 = PosRot::from_floats(a.x, a.y, a.heading);
     let q1 = PosRot::from_floats(b.x, b.y, b.heading);
     let path = DubinsPath::shortest_in(q0, q1, rho, &PathType::CSC).ok()?;
     let len = path.length();
     let turn = (path.segment_length(0) + path.segment_length(2)) / rho;
-    (len.is_finite() && len <= MAX_LENGTH_FACTOR * d && turn <= MAX_TURN)
-        .then_some((path, len, turn))
+    (len.is_finite() && len <= MAX_LENGTH_FACTOR * d && turn <= MAX_TURN).then_some((
+        Curve::Dubins(path),
+        len,
+        turn,
+    ))
 }
 
 /// The join from `a` to `b` (both driving forward, `a` first), or `None` when no short,
@@ -92,18 +137,20 @@ pub fn join(a: &State, b: &State, checker: &Checker, steering: &Steering) -> Opt
             nodes: Vec::new(),
         });
     }
-    let (path, len, turn) = shortest(a, b, rho)?;
-    let n = checker.substeps(len, turn);
+    let (path, len, _) = shortest(a, b, rho)?;
+    // sub-steps as if the whole curve turned at 1/rho: the turning is concentrated on
+    // the arcs, so spreading `turn` over the whole length would step too far on them
+    let n = checker.substeps(len, len / rho);
     let spacing = (steering.speed * steering.dt).max(1e-3);
     let per_node = ((len / spacing).ceil() as usize).max(1);
     let mut dense = Vec::with_capacity(n);
     let mut nodes = Vec::with_capacity(per_node);
     let at = |t: f64| {
-        let q = path.sample(t);
+        let (x, y, heading) = path.sample(t);
         State {
-            x: q.x(),
-            y: q.y(),
-            heading: wrap_angle(q.rot()),
+            x,
+            y,
+            heading,
             speed: steering.speed,
         }
     };
@@ -213,6 +260,31 @@ mod tests {
             assert!((q.x - prev.x).hypot(q.y - prev.y) <= step + 1e-6);
             prev = *q;
         }
+    }
+
+    #[test]
+    fn poses_on_one_line_always_join_straight() {
+        let p = open_problem();
+        let c = Checker::all(&p);
+        let s = Steering::from_problem(&p);
+        // h = 0.182, d = 1.79 is a pair the crate reports with a full-turn arc
+        for i in 0..200 {
+            let h = -3.0 + 0.03 * i as f64;
+            for d in [0.3, 1.0, 1.79, 3.3, 5.0] {
+                let a = st(0.0, 0.0, h);
+                let b = st(d * h.cos(), d * h.sin(), h);
+                let j = join(&a, &b, &c, &s)
+                    .unwrap_or_else(|| panic!("no join along heading {h} over {d} m"));
+                assert!(
+                    j.dense
+                        .iter()
+                        .all(|q| (q.heading - wrap_angle(h)).abs() < 1e-9)
+                );
+            }
+        }
+        let a = st(0.0, 0.0, 0.182);
+        let b = st(1.79 * 0.182f64.cos(), 1.79 * 0.182f64.sin(), 0.182);
+        assert!(join(&a, &b, &c, &s).is_some());
     }
 
     #[test]

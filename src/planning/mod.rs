@@ -394,6 +394,11 @@ impl<'a> Run<'a> {
         dense: Vec<State>,
         checker: &Checker,
     ) -> Solution {
+        // Last line of defence: every planner assembles its dense path from checked pieces;
+        // should any state still be invalid, the plan is not returned as solved.
+        if !dense.iter().all(|s| checker.valid(s)) {
+            return Solution::failed(PlanStatus::NoPath, self);
+        }
         let pts: Vec<P> = raw.iter().map(|s| P::new(s.x, s.y)).collect();
         let speed = self.steering.speed;
         let mut accept = |piece: &[P]| piece_valid(piece, checker, speed);
@@ -402,8 +407,8 @@ impl<'a> Run<'a> {
         stats.smoothing_fallbacks = sm.fallbacks;
         // The Bezier pieces were checked one by one; the straight runs between them are
         // chords of the tree's arcs, so the whole smoothed path is re-checked once more.
-        // Should it still fail, the reference is the dense raw path itself (bicycle arcs,
-        // valid by construction) and that counts as one more fallback.
+        // Should it still fail, the reference is the dense raw path itself (checked above)
+        // and that counts as one more fallback.
         let smoothed = if piece_valid(&sm.points, checker, speed) {
             sm.points
         } else {

@@ -246,11 +246,13 @@ impl Ctx<'_> {
             return None;
         }
         let goals = self.candidate_goals(run, &start, &goal, hit);
-        for g in goals {
+        for (k, g) in goals.into_iter().enumerate() {
             if run.exhausted() || self.over_limit(run) {
                 return None;
             }
-            if let Some(p) = self.via(
+            // the seeded trees are the same for every goal: whether they join as they are
+            // is asked once, with the first
+            if let Some((p, steered)) = self.via(
                 run,
                 start,
                 goal,
@@ -259,9 +261,12 @@ impl Ctx<'_> {
                 &cons,
                 &cons_checker,
                 &seed,
+                k == 0,
                 depth,
             ) {
-                run.trace.chosen_goals.push(g);
+                if steered {
+                    run.trace.chosen_goals.push(g);
+                }
                 return Some(p);
             }
         }
@@ -306,7 +311,9 @@ impl Ctx<'_> {
     /// reversed tree from the destination grows toward g until one of its nodes can be
     /// joined onto the forward tree; broken parts are then repaired recursively. Both trees
     /// start from the parts of the hindered path `seed` that stay valid (see the module
-    /// docs).
+    /// docs); with `try_seeded`, those seeded parts are first tried for a join as they are.
+    /// Returns the part and whether it depends on g (false when the seeded parts joined
+    /// without growing).
     #[allow(clippy::too_many_arguments)]
     fn via(
         &mut self,
@@ -318,8 +325,9 @@ impl Ctx<'_> {
         cons: &[usize],
         checker: &Checker,
         seed: &Seed,
+        try_seeded: bool,
         depth: usize,
-    ) -> Option<Part> {
+    ) -> Option<(Part, bool)> {
         let problem = run.problem;
         let sub = problem.config.subtree_iterations;
         let t1_target = Target {
@@ -337,19 +345,30 @@ impl Ctx<'_> {
             .is_none()
             .then(|| seed.suffix_tree(checker, &run.steering))
             .flatten();
-        let mut t2 = seeded.unwrap_or_else(|| Tree::new(goal_root, true));
+        let mut t2 = match seeded {
+            Some(t) => t,
+            // an unseeded reversed tree starts at the goal root, which is then the path's
+            // last state: it must itself be valid (extension checks leave out a motion's
+            // start)
+            None if checker.valid(&goal_root) => Tree::new(goal_root, true),
+            None => return None,
+        };
         // the start tree grows toward g; it may meet the (seeded) destination tree first
         let s1 = run.sampler(g, cons, true);
         let idx2 = NodeIndex::new(&t2);
         let steering = run.steering.clone();
         let checkers = (checker, self.all);
-        let end1 = seeded_join(&t1, &t2, &idx2, join_r, checkers, &steering)
-            .map(|(i, j)| (i, Some(j)))
-            .or_else(|| {
-                grow_joining(run, &mut t1, checker, &s1, &t1_target, sub, |t, i| {
-                    find_join(t, i, &t2, &idx2, join_r, checkers, &steering)
-                })
-            });
+        let seeded_pair = if try_seeded {
+            seeded_join(&t1, &t2, &idx2, join_r, checkers, &steering)
+        } else {
+            None
+        };
+        let steered = seeded_pair.is_none();
+        let end1 = seeded_pair.map(|(i, j)| (i, Some(j))).or_else(|| {
+            grow_joining(run, &mut t1, checker, &s1, &t1_target, sub, |t, i| {
+                find_join(t, i, &t2, &idx2, join_r, checkers, &steering)
+            })
+        });
         run.record(
             &t1,
             format!("start→intermediate goal ({:.1}, {:.1})", g.x, g.y),
@@ -434,7 +453,7 @@ impl Ctx<'_> {
         } else {
             p2
         };
-        Some(concat(p1, p2))
+        Some((concat(p1, p2), steered))
     }
 
     /// Appends a checked join from the part's last state to `to`

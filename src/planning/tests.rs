@@ -215,3 +215,38 @@ fn prrtc_goes_around_the_hindering_obstacle() {
     }
     assert!(hindered >= 3, "only {hindered}/10 seeds were hindered");
 }
+
+/// A destination whose own pose sits right at the margin of a box behind it: a reversed
+/// tree rooted there must not end a solved path in an invalid state (found in review:
+/// prrtc returned such paths for a few seeds before its unseeded destination trees checked
+/// their root).
+#[test]
+fn solved_paths_never_end_inside_a_margin_behind_the_destination() {
+    let base = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/comparison.ron"
+    ))
+    .unwrap();
+    let base = base.replace(
+        "destination: (x: -30.0, y: 2.5,",
+        "destination: (x: -28.0, y: 2.5,",
+    );
+    for k in 0..6 {
+        let x = -33.05 + 0.01 * k as f64;
+        let src = base.replace(
+            "obstacles: [",
+            &format!(
+                "obstacles: [(name: \"box\", kind: Block([(-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), \
+                 (-0.5, 0.5)]), pose: (x: {x}, y: 2.5)),"
+            ),
+        );
+        let w = World::from_ron_str(&src).unwrap();
+        let p = Problem::at_start(&w);
+        for seed in 0..25 {
+            let sol = plan(PlannerKind::Prrtc, &p, seed);
+            if sol.status == PlanStatus::Solved {
+                assert_valid(&p, &sol, &format!("box at x = {x}, seed {seed}"));
+            }
+        }
+    }
+}

@@ -23,11 +23,12 @@ pub struct CompareRow {
     /// Mean smoothed path length over the solved runs [m].
     pub mean_path_length_m: f64,
     /// pRRT-Connect only (else `null`): mean iterations of its first, obstacle-free pRRT
-    /// tree over the solved runs — the part of `mean_iterations` spent before any
-    /// intermediate goal.
+    /// tree, over the solved runs whose first tree reached the destination (a run solved
+    /// only by the all-obstacles fallback after the first tree failed is left out) — the
+    /// part of their iterations spent before any intermediate goal.
     pub mean_initial_iterations: Option<f64>,
-    /// pRRT-Connect only (else `null`): fraction of the solved runs whose obstacle-free
-    /// path was hindered, so that intermediate goals were built.
+    /// pRRT-Connect only (else `null`): over the same runs, the fraction whose obstacle-free
+    /// path was hindered by a detected obstacle.
     pub hindered_rate: Option<f64>,
 }
 
