@@ -43,19 +43,7 @@ pub struct Comparison {
     pub planners: Vec<CompareRow>,
 }
 
-/// Median of a list (0 when empty).
-pub fn median(v: &mut [f64]) -> f64 {
-    if v.is_empty() {
-        return 0.0;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
-    }
-}
+pub use super::stats::median;
 
 fn mean(v: &[f64]) -> f64 {
     if v.is_empty() {

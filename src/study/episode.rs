@@ -32,6 +32,8 @@ use crate::tracking::Tracker;
 use crate::vehicle::State;
 use crate::world::{PlannerKind, World};
 
+use super::stats::percentile;
+
 /// Consecutive failed replans after which the episode ends as `no_path` (with
 /// [`RETRY_TICKS`] between attempts: about 10 s of being blocked).
 pub const MAX_FAILED_REPLANS: usize = 20;
@@ -203,14 +205,6 @@ pub fn mix(seed: u64, k: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^ (z >> 31)
-}
-
-fn percentile(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
-        return 0.0;
-    }
-    let k = ((sorted.len() - 1) as f64 * q).round() as usize;
-    sorted[k.min(sorted.len() - 1)]
 }
 
 /// Runs one episode.

@@ -9,4 +9,5 @@ pub mod ompl;
 pub mod output;
 pub mod plot;
 pub mod replay;
+pub mod stats;
 pub mod sweep;

@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use super::csvio::{self, Appender, EpisodeRow};
 use super::episode::{EpisodeConfig, mix, run_episode};
+use super::stats::percentile;
 use crate::world::{Disturbances, PlannerKind, World};
 
 /// Why a study could not run.
@@ -625,20 +626,6 @@ pub fn wilson(k: usize, n: usize) -> (f64, f64) {
     let c = (p + z * z / (2.0 * n_f)) / den;
     let h = z * (p * (1.0 - p) / n_f + z * z / (4.0 * n_f * n_f)).sqrt() / den;
     ((c - h).max(0.0), (c + h).min(1.0))
-}
-
-/// Linear-interpolation percentile of sorted values (0 when empty).
-pub fn percentile(sorted: &[f64], q: f64) -> f64 {
-    match sorted.len() {
-        0 => 0.0,
-        1 => sorted[0],
-        n => {
-            let x = q * (n - 1) as f64;
-            let i = x.floor() as usize;
-            let j = (i + 1).min(n - 1);
-            sorted[i] + (sorted[j] - sorted[i]) * (x - i as f64)
-        }
-    }
 }
 
 fn mean(v: impl Iterator<Item = f64>) -> f64 {
