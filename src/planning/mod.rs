@@ -399,29 +399,10 @@ impl<'a> Run<'a> {
         if !dense.iter().all(|s| checker.valid(s)) {
             return Solution::failed(PlanStatus::NoPath, self);
         }
-        let pts: Vec<P> = raw.iter().map(|s| P::new(s.x, s.y)).collect();
         let speed = self.steering.speed;
-        let mut accept = |piece: &[P]| piece_valid(piece, checker, speed);
-        let sm = bezier::smooth(&pts, 0.25, &mut accept);
         let mut stats = self.stats();
-        stats.smoothing_fallbacks = sm.fallbacks;
-        // The Bezier pieces were checked one by one; the straight runs between them are
-        // chords of the tree's arcs, so the whole smoothed path is re-checked once more.
-        // Should it still fail, the reference is the dense raw path itself (checked above)
-        // and that counts as one more fallback.
-        let smoothed = if piece_valid(&sm.points, checker, speed) {
-            sm.points
-        } else {
-            stats.smoothing_fallbacks += 1;
-            let mut pts: Vec<P> = Vec::with_capacity(dense.len());
-            for s in &dense {
-                let p = P::new(s.x, s.y);
-                if pts.last().is_none_or(|q: &P| (p - q).norm() > 1e-9) {
-                    pts.push(p);
-                }
-            }
-            pts
-        };
+        let (smoothed, fallbacks) = smooth_spliced(&raw, &dense, checker, speed);
+        stats.smoothing_fallbacks = fallbacks;
         let reference = ReferencePath::from_points(&smoothed);
         Solution {
             status: PlanStatus::Solved,
@@ -433,6 +414,150 @@ impl<'a> Run<'a> {
             stats,
             trace: std::mem::take(&mut self.trace),
         }
+    }
+}
+
+/// Rounds of local repair before the whole dense raw path is used ([`smooth_spliced`]).
+const MAX_SPLICE_ROUNDS: usize = 4;
+
+/// Smooths the raw path (tree-node positions) piecewise ([`bezier::smooth`]) and re-checks
+/// the assembled result, since the straight runs between pieces (and at the ends) are chords
+/// of the tree's arcs that no piece check covered. Where the assembled path fails, the raw
+/// segments near each failing state (and their neighbours) are replaced by the dense raw
+/// states of those motions — the exact, checked arcs — and the rest is smoothed again
+/// between the spliced segments, whose end points are raw nodes; this is repeated up to
+/// [`MAX_SPLICE_ROUNDS`] times, after which the whole dense raw path is the reference.
+/// Returns the path and its fallback count: corners whose full-size piece was rejected,
+/// plus raw segments spliced in, plus one if the whole dense raw path was used.
+fn smooth_spliced(
+    raw: &[State],
+    dense: &[State],
+    checker: &Checker,
+    speed: f64,
+) -> (Vec<P>, usize) {
+    let pts: Vec<P> = raw.iter().map(|s| P::new(s.x, s.y)).collect();
+    let n = pts.len();
+    let dense_pts = || {
+        let mut out: Vec<P> = Vec::with_capacity(dense.len());
+        for s in dense {
+            push_distinct(&mut out, P::new(s.x, s.y));
+        }
+        out
+    };
+    if n < 2 || dense.is_empty() {
+        return (dense_pts(), 0);
+    }
+    let map = node_dense_index(&pts, dense);
+    let mut use_raw = vec![false; n - 1];
+    let mut piece_fallbacks = 0;
+    for round in 0..=MAX_SPLICE_ROUNDS {
+        let (points, fb) = assemble_spliced(&pts, dense, &map, &use_raw, checker, speed);
+        if round == 0 {
+            piece_fallbacks = fb;
+        }
+        let bad: Vec<P> = polyline_states(&points, speed, checker)
+            .into_iter()
+            .filter(|s| !checker.valid(s))
+            .map(|s| P::new(s.x, s.y))
+            .collect();
+        if bad.is_empty() {
+            let spliced = use_raw.iter().filter(|&&b| b).count();
+            return (points, piece_fallbacks + spliced);
+        }
+        let mut changed = false;
+        for q in bad {
+            let k = nearest_segment(&pts, q);
+            for flag in &mut use_raw[k.saturating_sub(1)..=(k + 1).min(n - 2)] {
+                changed |= !*flag;
+                *flag = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    (dense_pts(), piece_fallbacks + 1)
+}
+
+/// The smoothed path with the segments flagged in `use_raw` taken from the dense raw path;
+/// also returns the pieces' fallback count.
+fn assemble_spliced(
+    pts: &[P],
+    dense: &[State],
+    map: &[usize],
+    use_raw: &[bool],
+    checker: &Checker,
+    speed: f64,
+) -> (Vec<P>, usize) {
+    let mut accept = |piece: &[P]| piece_valid(piece, checker, speed);
+    let mut out: Vec<P> = Vec::new();
+    let mut fallbacks = 0;
+    let mut k = 0;
+    while k < use_raw.len() {
+        if use_raw[k] {
+            for s in &dense[map[k]..=map[k + 1]] {
+                push_distinct(&mut out, P::new(s.x, s.y));
+            }
+            k += 1;
+        } else {
+            let first = k;
+            while k < use_raw.len() && !use_raw[k] {
+                k += 1;
+            }
+            let sm = bezier::smooth(&pts[first..=k], 0.25, &mut accept);
+            fallbacks += sm.fallbacks;
+            for p in sm.points {
+                push_distinct(&mut out, p);
+            }
+        }
+    }
+    (out, fallbacks)
+}
+
+/// For each raw node, the index of the dense state at it: the first exact match, else the
+/// nearest, searching forward from the previous node's index (so the map is monotone).
+fn node_dense_index(pts: &[P], dense: &[State]) -> Vec<usize> {
+    let mut map = Vec::with_capacity(pts.len());
+    let mut j = 0;
+    for p in pts {
+        let mut best = (f64::INFINITY, j);
+        for (i, s) in dense.iter().enumerate().skip(j) {
+            let d = (P::new(s.x, s.y) - p).norm();
+            if d < best.0 {
+                best = (d, i);
+            }
+            if d < 1e-9 || i > best.1 + 400 {
+                break;
+            }
+        }
+        map.push(best.1);
+        j = best.1;
+    }
+    map
+}
+
+/// Index of the raw segment (`pts[k]` → `pts[k + 1]`) nearest to `q`.
+fn nearest_segment(pts: &[P], q: P) -> usize {
+    let mut best = (f64::INFINITY, 0);
+    for (k, w) in pts.windows(2).enumerate() {
+        let (a, b) = (w[0], w[1]);
+        let ab = b - a;
+        let t = if ab.norm_squared() > 0.0 {
+            ((q - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let d = (a + ab * t - q).norm();
+        if d < best.0 {
+            best = (d, k);
+        }
+    }
+    best.1
+}
+
+fn push_distinct(out: &mut Vec<P>, p: P) {
+    if out.last().is_none_or(|q: &P| (p - q).norm() > 1e-9) {
+        out.push(p);
     }
 }
 

@@ -250,3 +250,51 @@ fn solved_paths_never_end_inside_a_margin_behind_the_destination() {
         }
     }
 }
+
+/// Where the assembled smoothed path fails its re-check (a chord at the path's end cuts the
+/// curb margin), only the raw segments around the failure are spliced in: the result is
+/// valid, and it is not the whole dense raw path.
+#[test]
+fn smoothing_splices_raw_segments_locally() {
+    let w = World::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/comparison.ron"
+    ))
+    .unwrap();
+    let p = Problem::at_start(&w);
+    let all = Checker::all(&p);
+    let speed = Steering::from_problem(&p).speed;
+    let mut exercised = 0;
+    for seed in 0..10 {
+        let sol = plan(PlannerKind::Prrtc, &p, seed);
+        assert_eq!(sol.status, PlanStatus::Solved);
+        let pts: Vec<P> = sol.raw_path.iter().map(|s| P::new(s.x, s.y)).collect();
+        let whole = bezier::smooth(&pts, 0.25, &mut |piece: &[P]| {
+            piece_valid(piece, &all, speed)
+        });
+        if piece_valid(&whole.points, &all, speed) {
+            continue;
+        }
+        exercised += 1;
+        let (spliced, fallbacks) = smooth_spliced(&sol.raw_path, &sol.dense_path, &all, speed);
+        assert!(
+            piece_valid(&spliced, &all, speed),
+            "seed {seed}: spliced path invalid"
+        );
+        assert_eq!(
+            spliced, sol.smoothed,
+            "seed {seed}: finish uses the spliced path"
+        );
+        assert!(fallbacks >= 1);
+        // far fewer points than the dense raw path: most of it is still smoothed
+        assert!(
+            spliced.len() * 2 < sol.dense_path.len(),
+            "seed {seed}: {} of {} points",
+            spliced.len(),
+            sol.dense_path.len()
+        );
+        assert_eq!(spliced.first(), pts.first());
+        assert_eq!(spliced.last(), pts.last());
+    }
+    assert!(exercised >= 1, "no seed needed a splice");
+}
