@@ -82,7 +82,7 @@ pub struct Stats {
     pub iterations: usize,
     /// Node count of every tree grown.
     pub tree_sizes: Vec<usize>,
-    /// Wall time [s].
+    /// Wall time of the whole plan [s], smoothing and the reference path included.
     pub wall_time_s: f64,
     /// Smoothing pieces that failed the re-check and fell back.
     pub smoothing_fallbacks: usize,
@@ -404,6 +404,8 @@ impl<'a> Run<'a> {
         let (smoothed, fallbacks) = smooth_spliced(&raw, &dense, checker, speed);
         stats.smoothing_fallbacks = fallbacks;
         let reference = ReferencePath::from_points(&smoothed);
+        // the plan's wall time includes smoothing and the reference path
+        stats.wall_time_s = self.started.elapsed().as_secs_f64();
         Solution {
             status: PlanStatus::Solved,
             trees: std::mem::take(&mut self.trees),
@@ -416,6 +418,11 @@ impl<'a> Run<'a> {
         }
     }
 }
+
+/// Spacing of the smoothed path's points [m]: the quadratic pieces' chords deviate from the
+/// curves by ≤ spacing²/(8 R) (8 mm at R = 3.95 m), and the path is checked along its
+/// chords.
+pub const SMOOTH_SPACING: f64 = 0.5;
 
 /// Rounds of local repair before the whole dense raw path is used ([`smooth_spliced`]).
 const MAX_SPLICE_ROUNDS: usize = 4;
@@ -504,7 +511,7 @@ fn assemble_spliced(
             while k < use_raw.len() && !use_raw[k] {
                 k += 1;
             }
-            let sm = bezier::smooth(&pts[first..=k], 0.25, &mut accept);
+            let sm = bezier::smooth(&pts[first..=k], SMOOTH_SPACING, &mut accept);
             fallbacks += sm.fallbacks;
             for p in sm.points {
                 push_distinct(&mut out, p);
@@ -622,7 +629,7 @@ pub fn polyline_states(pts: &[P], speed: f64, checker: &Checker) -> Vec<State> {
             speed,
         };
         let a = *out.last().expect("non-empty");
-        out.extend(checker.join_states(&a, &b));
+        checker.join_states_into(&a, &b, &mut out);
     }
     out
 }

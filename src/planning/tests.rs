@@ -269,7 +269,7 @@ fn smoothing_splices_raw_segments_locally() {
         let sol = plan(PlannerKind::Prrtc, &p, seed);
         assert_eq!(sol.status, PlanStatus::Solved);
         let pts: Vec<P> = sol.raw_path.iter().map(|s| P::new(s.x, s.y)).collect();
-        let whole = bezier::smooth(&pts, 0.25, &mut |piece: &[P]| {
+        let whole = bezier::smooth(&pts, SMOOTH_SPACING, &mut |piece: &[P]| {
             piece_valid(piece, &all, speed)
         });
         if piece_valid(&whole.points, &all, speed) {

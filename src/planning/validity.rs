@@ -539,6 +539,13 @@ impl Checker {
     /// bearing, and turning at `b` to its heading (position and heading sub-stepped at the
     /// resolution). A join shorter than 1 cm interpolates the heading in place.
     pub fn join_states(&self, a: &State, b: &State) -> Vec<State> {
+        let mut out = Vec::new();
+        self.join_states_into(a, b, &mut out);
+        out
+    }
+
+    /// [`Checker::join_states`], appended to `out`.
+    pub fn join_states_into(&self, a: &State, b: &State, out: &mut Vec<State>) {
         let d = ((b.x - a.x).powi(2) + (b.y - a.y).powi(2)).sqrt();
         let lerp = |from: &State, to: &State, n: usize, out: &mut Vec<State>| {
             let dpsi = crate::vehicle::wrap_angle(to.heading - from.heading);
@@ -552,11 +559,10 @@ impl Checker {
                 });
             }
         };
-        let mut out = Vec::new();
         if d < 0.01 {
             let n = self.substeps(d, crate::vehicle::wrap_angle(b.heading - a.heading));
-            lerp(a, b, n, &mut out);
-            return out;
+            lerp(a, b, n, out);
+            return;
         }
         let bearing = (b.y - a.y).atan2(b.x - a.x);
         let a1 = State {
@@ -568,11 +574,10 @@ impl Checker {
             ..*b
         };
         let n0 = self.substeps(0.0, crate::vehicle::wrap_angle(bearing - a.heading));
-        lerp(a, &a1, n0, &mut out);
-        lerp(&a1, &b1, self.substeps(d, 0.0), &mut out);
+        lerp(a, &a1, n0, out);
+        lerp(&a1, &b1, self.substeps(d, 0.0), out);
         let n2 = self.substeps(0.0, crate::vehicle::wrap_angle(b.heading - bearing));
-        lerp(&b1, b, n2, &mut out);
-        out
+        lerp(&b1, b, n2, out);
     }
 
     /// The first dense state (index) in `states` that is invalid, with what it hit.
