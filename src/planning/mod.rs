@@ -302,6 +302,12 @@ impl<'a> Run<'a> {
         // so they are computed once per run: whether the centre is drivable, and each
         // obstacle's signed distance at drivable centres.
         let cache = &mut self.ppm_cache;
+        let key = problem::DrivableCache::key(min, max, c.ppm_cell, &p.roads);
+        if cache.drivable.is_empty()
+            && let Some(cells) = p.drivable_cache.get(key)
+        {
+            cache.drivable = cells.iter().map(|&b| Some(b)).collect();
+        }
         for &i in considered {
             if i < p.obstacles.len() && cache.dist.len() <= i {
                 cache.dist.resize_with(i + 1, Vec::new);
@@ -333,6 +339,14 @@ impl<'a> Run<'a> {
             Some(d)
         };
         let map = ppm::Ppm::build_cells(params, &mut cell);
+        if let Some(cells) = cache
+            .drivable
+            .iter()
+            .copied()
+            .collect::<Option<Vec<bool>>>()
+        {
+            p.drivable_cache.offer(key, cells);
+        }
         if biased {
             Sampler::Ppm(map)
         } else {

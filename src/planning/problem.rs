@@ -67,6 +67,46 @@ pub struct Problem {
     pub safety_radius: f64,
     /// Planner parameters (budgets, steering, PPM).
     pub config: PlannerConfig,
+    /// Which probability-map cells are drivable, kept across the plans of this problem.
+    pub drivable_cache: DrivableCache,
+}
+
+/// Which cells of the probability-map grid lie on the road, computed by the first plan of a
+/// problem and reused by the next ones (the roads and the grid do not change between them;
+/// the entry is keyed by both, so a changed grid or road set is recomputed).
+#[derive(Debug, Clone, Default)]
+pub struct DrivableCache(std::sync::OnceLock<(u64, Vec<bool>)>);
+
+impl DrivableCache {
+    /// The cached cells for `key`, if any.
+    pub(crate) fn get(&self, key: u64) -> Option<&[bool]> {
+        self.0
+            .get()
+            .filter(|(k, _)| *k == key)
+            .map(|(_, v)| v.as_slice())
+    }
+
+    /// Stores `cells` for `key` unless something is stored already.
+    pub(crate) fn offer(&self, key: u64, cells: Vec<bool>) {
+        let _ = self.0.set((key, cells));
+    }
+
+    /// The key of a grid (bounds and cell size [m]) over `roads`.
+    pub(crate) fn key(min: P, max: P, cell: f64, roads: &[Vec<P>]) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        for v in [min.x, min.y, max.x, max.y, cell] {
+            v.to_bits().hash(&mut h);
+        }
+        for r in roads {
+            r.len().hash(&mut h);
+            for q in r {
+                q.x.to_bits().hash(&mut h);
+                q.y.to_bits().hash(&mut h);
+            }
+        }
+        h.finish()
+    }
 }
 
 impl Problem {
@@ -93,6 +133,7 @@ impl Problem {
             goal_heading,
             safety_radius,
             config: world.spec.planner,
+            drivable_cache: DrivableCache::default(),
         }
     }
 
