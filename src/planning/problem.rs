@@ -181,3 +181,31 @@ impl Problem {
         (self.safety_radius - self.vehicle.width / 2.0).max(0.0)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn drivable_cache_answers_only_for_its_own_grid_and_roads() {
+        let roads = vec![vec![P::new(0.0, 0.0), P::new(1.0, 0.0), P::new(1.0, 1.0)]];
+        let (lo, hi) = (P::new(0.0, 0.0), P::new(10.0, 10.0));
+        let k = DrivableCache::key(lo, hi, 1.0, &roads);
+        let c = DrivableCache::default();
+        assert!(c.get(k).is_none());
+        c.offer(k, vec![true, false]);
+        assert_eq!(c.get(k), Some(&[true, false][..]));
+        // another cell size, other bounds or other roads: a different key, no answer
+        assert!(c.get(DrivableCache::key(lo, hi, 0.5, &roads)).is_none());
+        assert!(
+            c.get(DrivableCache::key(lo, P::new(10.0, 11.0), 1.0, &roads))
+                .is_none()
+        );
+        let mut moved = roads.clone();
+        moved[0][1].x = 1.5;
+        assert!(c.get(DrivableCache::key(lo, hi, 1.0, &moved)).is_none());
+        // the first entry stays
+        c.offer(k, vec![false]);
+        assert_eq!(c.get(k), Some(&[true, false][..]));
+    }
+}
