@@ -67,8 +67,10 @@ pub struct Problem {
     pub safety_radius: f64,
     /// Planner parameters (budgets, steering, PPM).
     pub config: PlannerConfig,
-    /// Which probability-map cells are drivable, kept across the plans of this problem.
-    pub drivable_cache: DrivableCache,
+    /// Which probability-map cells are drivable, kept across the plans of this problem
+    /// (share one between problems in the same world, e.g. the replans of an episode, by
+    /// cloning the `Arc`).
+    pub drivable_cache: std::sync::Arc<DrivableCache>,
 }
 
 /// Which cells of the probability-map grid lie on the road, computed by the first plan of a
@@ -133,7 +135,7 @@ impl Problem {
             goal_heading,
             safety_radius,
             config: world.spec.planner,
-            drivable_cache: DrivableCache::default(),
+            drivable_cache: Default::default(),
         }
     }
 

@@ -225,6 +225,8 @@ pub fn run_episode(world: &World, cfg: &EpisodeConfig) -> EpisodeResult {
     let mut consecutive_failures = 0usize;
     let mut iterations = 0usize;
     let mut path_length = None;
+    // which map cells are drivable does not change between replans: computed once
+    let drivable = std::sync::Arc::new(planning::problem::DrivableCache::default());
     let mut causes = Vec::new();
     let mut timing = Timing::default();
     let mut mpc_times = Vec::new();
@@ -276,6 +278,7 @@ pub fn run_episode(world: &World, cfg: &EpisodeConfig) -> EpisodeResult {
         } else if need {
             let mut problem = Problem::new(world, state, obstacles.clone(), cfg.safety_radius);
             problem.start_steer = ego.steer;
+            problem.drivable_cache = std::sync::Arc::clone(&drivable);
             let t0 = std::time::Instant::now();
             let mut sol = planning::plan(cfg.planner, &problem, mix(cfg.seed, plans as u64));
             if sol.status == PlanStatus::InvalidStart {
