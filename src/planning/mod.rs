@@ -596,9 +596,7 @@ pub fn piece_valid(piece: &[P], checker: &Checker, speed: f64) -> bool {
 pub fn polyline_states(pts: &[P], speed: f64, checker: &Checker) -> Vec<State> {
     let mut clean: Vec<P> = Vec::with_capacity(pts.len());
     for p in pts.iter().filter(|p| p.x.is_finite() && p.y.is_finite()) {
-        if clean.last().is_none_or(|q: &P| (p - q).norm() > 1e-9) {
-            clean.push(*p);
-        }
+        push_distinct(&mut clean, *p);
     }
     let pts = clean;
     let n = pts.len();

@@ -32,6 +32,15 @@ pub struct Target {
 }
 
 impl Target {
+    /// A target no state satisfies, for trees that grow until something else stops them.
+    pub fn nowhere() -> Self {
+        Target {
+            pos: P::new(f64::NAN, f64::NAN),
+            radius: -1.0,
+            heading: None,
+        }
+    }
+
     /// Whether a state satisfies the target.
     pub fn contains(&self, s: &State) -> bool {
         let d = (P::new(s.x, s.y) - self.pos).norm();

@@ -55,7 +55,7 @@
 
 use super::join;
 use super::tangent;
-use super::tree::{Extend, NodeIndex, Steering, Tree};
+use super::tree::{Extend, NodeIndex, Steering, Tree, can_move};
 use super::validity::{Checker, Hit};
 use super::{JOIN_HEADING_TOL, PlanRng, PlanStatus, Planner, Problem, Run, Solution, Target};
 use crate::geometry::P;
@@ -213,10 +213,6 @@ impl Ctx<'_> {
                 part
             }
         };
-        let seed = Seed {
-            states: part.nodes.clone(),
-            motions: part.motions.clone(),
-        };
         let Some(hit) = self.first_obstacle(&part.dense, &considered) else {
             return Some(part);
         };
@@ -236,12 +232,14 @@ impl Ctx<'_> {
         // likewise when the segment's start, or a posed sub-goal's root, has no valid motion
         // at all with the hindering obstacle considered
         let steering = &run.steering;
-        if !Tree::with_steer(start, false, start_steer(problem, &start)).can_move(
-            0,
+        if !can_move(
+            &start,
+            start_steer(problem, &start),
+            false,
             &cons_checker,
             steering,
         ) || (goal.heading.is_some()
-            && !Tree::new(goal_root, true).can_move(0, &cons_checker, steering))
+            && !can_move(&goal_root, 0.0, true, &cons_checker, steering))
         {
             return None;
         }
@@ -260,7 +258,7 @@ impl Ctx<'_> {
                 g,
                 &cons,
                 &cons_checker,
-                &seed,
+                &part,
                 k == 0,
                 depth,
             ) {
@@ -310,7 +308,7 @@ impl Ctx<'_> {
     /// Tries one intermediate goal `g`: a forward tree from `start` grows toward g, then a
     /// reversed tree from the destination grows toward g until one of its nodes can be
     /// joined onto the forward tree; broken parts are then repaired recursively. Both trees
-    /// start from the parts of the hindered path `seed` that stay valid (see the module
+    /// start from the parts of the hindered path `hindered` that stay valid (see the module
     /// docs); with `try_seeded`, those seeded parts are first tried for a join as they are.
     /// Returns the part and whether it depends on g (false when the seeded parts joined
     /// without growing).
@@ -324,7 +322,7 @@ impl Ctx<'_> {
         g: P,
         cons: &[usize],
         checker: &Checker,
-        seed: &Seed,
+        hindered: &Part,
         try_seeded: bool,
         depth: usize,
     ) -> Option<(Part, bool)> {
@@ -337,13 +335,13 @@ impl Ctx<'_> {
         };
         let join_r = join::reach(&run.steering);
         let mut t1 = Tree::with_steer(start, false, start_steer(problem, &start));
-        seed.prefix_into(&mut t1, checker, &run.steering);
+        hindered.prefix_into(&mut t1, checker, &run.steering);
         // (a posed sub-goal must be joined at its root exactly, so only a destination
         // region lets the reversed tree start from the seed's end)
         let seeded = goal
             .heading
             .is_none()
-            .then(|| seed.suffix_tree(checker, &run.steering))
+            .then(|| hindered.suffix_tree(checker, &run.steering))
             .flatten();
         let mut t2 = match seeded {
             Some(t) => t,
@@ -386,11 +384,7 @@ impl Ctx<'_> {
             Some(j) => (leaf1, Some(j)),
             None => {
                 let idx1 = NodeIndex::new(&t1);
-                let nowhere = Target {
-                    pos: P::new(f64::NAN, f64::NAN),
-                    radius: -1.0,
-                    heading: None,
-                };
+                let nowhere = Target::nowhere();
                 match seeded_join(&t2, &t1, &idx1, join_r, checkers, &steering) {
                     Some((j, i)) => (i, Some(j)),
                     None => {
@@ -567,43 +561,34 @@ fn goal_usable(g: &P, problem: &Problem) -> bool {
         .all(|o| o.shape.signed_distance(g) >= need)
 }
 
-/// A segment's hindered path, kept so that the trees around the hindering obstacle can
-/// reuse its valid parts.
-struct Seed {
-    /// Node states, root first.
-    states: Vec<State>,
-    /// `motions[k]`: the tree motion (steering [rad], duration [s]) that reached
-    /// `states[k]` from `states[k − 1]`; `None` for the first state and after a join.
-    motions: Vec<Option<(f64, f64)>>,
-}
-
-impl Seed {
-    /// Adds to the forward tree `t` (rooted where the seed starts) the seed's longest
+/// Reuse of a hindered path's valid parts by the trees around the hindering obstacle.
+impl Part {
+    /// Adds to the forward tree `t` (rooted where the part starts) the part's longest
     /// prefix whose motions are valid under `checker`.
     fn prefix_into(&self, t: &mut Tree, checker: &Checker, steering: &Steering) {
         let root = t.nodes()[0].state;
         let same = |a: &State| a.x == root.x && a.y == root.y && a.heading == root.heading;
-        if !self.states.first().is_some_and(same) {
+        if !self.nodes.first().is_some_and(same) {
             return;
         }
         let mut parent = 0;
-        for k in 1..self.states.len() {
+        for k in 1..self.nodes.len() {
             let Some((steer, dt)) = self.motions[k] else {
                 break;
             };
-            if !checker.arc_valid(&self.states[k - 1], steering.speed, steer, dt) {
+            if !checker.arc_valid(&self.nodes[k - 1], steering.speed, steer, dt) {
                 break;
             }
-            parent = t.attach(parent, self.states[k], steer, dt, steering);
+            parent = t.attach(parent, self.nodes[k], steer, dt, steering);
         }
     }
 
-    /// A reversed tree rooted at the seed's end (a state inside the destination region)
-    /// holding the seed's longest suffix whose states and motions are valid under
+    /// A reversed tree rooted at the part's end (a state inside the destination region)
+    /// holding the part's longest suffix whose states and motions are valid under
     /// `checker`; `None` when the end itself is invalid.
     fn suffix_tree(&self, checker: &Checker, steering: &Steering) -> Option<Tree> {
-        let n = self.states.len();
-        let last = *self.states.last()?;
+        let n = self.nodes.len();
+        let last = *self.nodes.last()?;
         if n < 2 || !checker.valid(&last) {
             return None;
         }
@@ -613,7 +598,7 @@ impl Seed {
             let Some((steer, dt)) = self.motions[j + 1] else {
                 break;
             };
-            let s = &self.states[j];
+            let s = &self.nodes[j];
             if !checker.valid(s) || !checker.arc_valid(s, steering.speed, steer, dt) {
                 break;
             }
@@ -721,7 +706,7 @@ mod tests {
     use crate::world::World;
 
     /// A straight westbound branch through the stopped car of `comparison.ron`.
-    fn through_the_car() -> (Problem, Seed, Steering) {
+    fn through_the_car() -> (Problem, Part, Steering) {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
         let problem = Problem::at_start(&World::load(path).unwrap());
         let steering = Steering::from_problem(&problem);
@@ -739,7 +724,12 @@ mod tests {
             states.push(s);
             motions.push(Some((0.0, steering.dt)));
         }
-        (problem, Seed { states, motions }, steering)
+        let part = Part {
+            nodes: states,
+            dense: Vec::new(),
+            motions,
+        };
+        (problem, part, steering)
     }
 
     #[test]
@@ -785,22 +775,22 @@ mod tests {
     fn seeded_start_tree_holds_exactly_the_valid_prefix() {
         let (problem, seed, steering) = through_the_car();
         let car = Checker::new(&problem, &[0]);
-        let mut t = Tree::new(seed.states[0], false);
+        let mut t = Tree::new(seed.nodes[0], false);
         seed.prefix_into(&mut t, &car, &steering);
         let n = t.len();
-        assert!(n >= 2 && n < seed.states.len(), "prefix of {n} nodes");
+        assert!(n >= 2 && n < seed.nodes.len(), "prefix of {n} nodes");
         for k in 1..n {
-            assert_eq!(t.nodes()[k].state, seed.states[k]);
+            assert_eq!(t.nodes()[k].state, seed.nodes[k]);
             assert_eq!(t.nodes()[k].parent, Some(k - 1));
         }
         // the next motion of the seed enters the car's margin
         let (st, dt) = seed.motions[n].unwrap();
-        assert!(!car.arc_valid(&seed.states[n - 1], steering.speed, st, dt));
+        assert!(!car.arc_valid(&seed.nodes[n - 1], steering.speed, st, dt));
         // without the car the whole branch is kept
         let free = Checker::new(&problem, &[]);
-        let mut t = Tree::new(seed.states[0], false);
+        let mut t = Tree::new(seed.nodes[0], false);
         seed.prefix_into(&mut t, &free, &steering);
-        assert_eq!(t.len(), seed.states.len());
+        assert_eq!(t.len(), seed.nodes.len());
     }
 
     #[test]
@@ -812,10 +802,10 @@ mod tests {
             .expect("the seed ends past the car");
         assert!(t.reversed);
         let m = t.len();
-        assert!(m >= 2 && m < seed.states.len(), "suffix of {m} nodes");
+        assert!(m >= 2 && m < seed.nodes.len(), "suffix of {m} nodes");
         // the reversed tree's path from its deepest node reproduces the seed's last m states
         let (nodes, dense) = t.path(m - 1, &car, &steering);
-        let tail = &seed.states[seed.states.len() - m..];
+        let tail = &seed.nodes[seed.nodes.len() - m..];
         assert_eq!(nodes.len(), m);
         for (a, b) in nodes.iter().zip(tail) {
             assert!((a.x - b.x).abs() < 1e-9 && (a.y - b.y).abs() < 1e-9);
@@ -823,10 +813,10 @@ mod tests {
         }
         assert!(dense.iter().all(|s| car.valid(s)));
         // the state before the suffix is invalid or its motion is
-        let j = seed.states.len() - m - 1;
+        let j = seed.nodes.len() - m - 1;
         let (st, dt) = seed.motions[j + 1].unwrap();
         assert!(
-            !car.valid(&seed.states[j]) || !car.arc_valid(&seed.states[j], steering.speed, st, dt)
+            !car.valid(&seed.nodes[j]) || !car.arc_valid(&seed.nodes[j], steering.speed, st, dt)
         );
     }
 }

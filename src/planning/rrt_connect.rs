@@ -45,11 +45,7 @@ impl Planner for RrtConnect {
         let mut fwd = Tree::with_steer(problem.start, false, problem.start_steer);
         let mut bwd = Tree::new(problem.goal_state(), true);
         let mut forward_turn = true;
-        let nowhere = Target {
-            pos: P::new(f64::NAN, f64::NAN),
-            radius: -1.0,
-            heading: None,
-        };
+        let nowhere = Target::nowhere();
         let mut found: Option<(usize, usize)> = None;
         while !run.exhausted() {
             run.iterations += 1;

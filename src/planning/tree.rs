@@ -197,9 +197,7 @@ impl Tree {
             dt,
         });
         let allowed = steering.allowed_mask(self.nodes[parent].steer);
-        if self.used[parent] & allowed == allowed {
-            self.exhausted(parent);
-        }
+        self.exhaust_if_used(parent, allowed);
         id
     }
 
@@ -213,14 +211,18 @@ impl Tree {
         });
     }
 
-    /// Node `i` has used every steering candidate allowed from it: it leaves the index (the
-    /// root stays, marked exhausted).
-    fn exhausted(&mut self, i: usize) {
+    /// When node `i` has used every steering candidate in `allowed`, it leaves the index
+    /// (the root stays, marked exhausted). Returns whether it had.
+    fn exhaust_if_used(&mut self, i: usize, allowed: u64) -> bool {
+        if self.used[i] & allowed != allowed {
+            return false;
+        }
         if i == 0 {
             self.root_exhausted = true;
         } else {
             self.retire_if(i, |_| true);
         }
+        true
     }
 
     /// Whether the tree can no longer grow: every node but the root has left the index
@@ -407,19 +409,8 @@ impl Tree {
     /// Whether some steering candidate allowed from node `i` gives a valid motion (a check
     /// of the node's neighbourhood that draws no sample).
     pub fn can_move(&self, i: usize, checker: &Checker, steering: &Steering) -> bool {
-        let from = self.nodes[i].state;
-        let v = if self.reversed {
-            -steering.speed
-        } else {
-            steering.speed
-        };
-        let allowed = steering.allowed_mask(self.nodes[i].steer);
-        steering
-            .steers
-            .iter()
-            .enumerate()
-            .filter(|&(k, _)| k < 64 && allowed & (1u64 << k) != 0)
-            .any(|(_, &d)| checker.arc_valid(&from, v, d, steering.dt))
+        let n = &self.nodes[i];
+        can_move(&n.state, n.steer, self.reversed, checker, steering)
     }
 
     /// Extends from node `near` toward `sample`.
@@ -486,9 +477,7 @@ impl Tree {
                     steer: d,
                     dt,
                 });
-                if self.used[near] & allowed == allowed {
-                    self.exhausted(near);
-                }
+                self.exhaust_if_used(near, allowed);
                 return if target.contains(&e) {
                     Extend::Reached(id)
                 } else {
@@ -496,13 +485,35 @@ impl Tree {
                 };
             }
         }
-        if self.used[near] & allowed == allowed {
-            self.exhausted(near);
-        } else {
+        if !self.exhaust_if_used(near, allowed) {
             self.trapped(near);
         }
         Extend::Trapped
     }
+}
+
+/// Whether some steering candidate allowed after steering `steer` [rad] gives a valid
+/// motion from `from` (driving backwards when `reversed`), as a tree node there would
+/// extend.
+pub fn can_move(
+    from: &State,
+    steer: f64,
+    reversed: bool,
+    checker: &Checker,
+    steering: &Steering,
+) -> bool {
+    let v = if reversed {
+        -steering.speed
+    } else {
+        steering.speed
+    };
+    let allowed = steering.allowed_mask(steer);
+    steering
+        .steers
+        .iter()
+        .enumerate()
+        .filter(|&(k, _)| k < 64 && allowed & (1u64 << k) != 0)
+        .any(|(_, &d)| checker.arc_valid(from, v, d, steering.dt))
 }
 
 /// Adds `(x, y)` to `kd` as item `id`. kiddo refuses more than a bucket of points sharing a
