@@ -102,7 +102,7 @@ impl Planner for RrtConnect {
 
 /// Extends `tree` greedily toward `to` until one of its nodes can be joined to it (returns
 /// that node) or it is trapped. Each extension attempt is one iteration.
-pub(crate) fn connect(
+fn connect(
     run: &mut Run<'_>,
     tree: &mut Tree,
     to: &State,
