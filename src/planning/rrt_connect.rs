@@ -102,12 +102,7 @@ impl Planner for RrtConnect {
 
 /// Extends `tree` greedily toward `to` until one of its nodes can be joined to it (returns
 /// that node) or it is trapped. Each extension attempt is one iteration.
-fn connect(
-    run: &mut Run<'_>,
-    tree: &mut Tree,
-    to: &State,
-    checker: &Checker,
-) -> Option<usize> {
+fn connect(run: &mut Run<'_>, tree: &mut Tree, to: &State, checker: &Checker) -> Option<usize> {
     let target = Target {
         pos: P::new(to.x, to.y),
         radius: run.problem.config.connect_distance,
