@@ -6,7 +6,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use prrtc::planning::{self, Problem};
+use prrtc::planning;
 use prrtc::sim::{Command, Sim};
 use prrtc::study::episode::{EpisodeConfig, run_episode};
 use prrtc::tracking::mpc::Mpc;
@@ -24,7 +24,7 @@ fn world() -> World {
 
 fn bench(c: &mut Criterion) {
     let w = world();
-    let problem = Problem::at_start(&w);
+    let problem = w.problem_at_start();
     let sol = planning::plan(PlannerKind::Prrtc, &problem, 0);
     let path = sol.reference.clone().expect("the world is solvable");
     let v = w.spec.ego;

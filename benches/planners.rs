@@ -46,7 +46,7 @@ fn worlds() -> Vec<(String, World)> {
 
 fn bench_plans(c: &mut Criterion) {
     for (name, world) in worlds() {
-        let problem = Problem::at_start(&world);
+        let problem = world.problem_at_start();
         let mut g = c.benchmark_group(format!("plan/{name}"));
         for kind in KINDS {
             let mut k = 0usize;
@@ -94,7 +94,7 @@ fn bench_blocks(c: &mut Criterion) {
         .iter()
         .find(|(n, _)| n == "comparison")
         .expect("worlds/comparison.ron");
-    let problem = Problem::at_start(world);
+    let problem = world.problem_at_start();
     let all: Vec<usize> = (0..problem.obstacles.len()).collect();
     let mut g = c.benchmark_group("blocks/comparison");
     g.bench_function("checker_new", |b| {

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
-use prrtc::planning::{self, PlanStatus, Problem};
+use prrtc::planning::{self, PlanStatus};
 use prrtc::study::sweep::{self, DisturbancePreset, StudyError};
 use prrtc::world::{PlannerKind, World};
 
@@ -334,7 +334,7 @@ fn plan(
 ) -> anyhow::Result<ExitCode> {
     let w = load(world)?;
     let kind = planner_kind(planner)?;
-    let mut problem = Problem::at_start(&w);
+    let mut problem = w.problem_at_start();
     problem.safety_radius = safety_radius(&w, r)?;
     let sol = planning::plan(kind, &problem, seed);
     if let Some(out) = output {
@@ -414,7 +414,7 @@ fn compare(
         .split(',')
         .map(|s| planner_kind(s.trim()))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let problem = Problem::at_start(&w);
+    let problem = w.problem_at_start();
     let started = std::time::SystemTime::now();
     let t0 = std::time::Instant::now();
     let (c, records) = prrtc::study::compare::compare_with_runs(&w, &problem, &kinds, runs);

@@ -7,7 +7,7 @@ use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use prrtc::geometry::P;
 use prrtc::planning::validity::Checker;
-use prrtc::planning::{self, PlanStatus, Problem, polyline_states, tangent};
+use prrtc::planning::{self, PlanStatus, polyline_states, tangent};
 use prrtc::sim::{Command, Sim};
 use prrtc::tracking::mpc::Mpc;
 use prrtc::world::{PlannerKind, World, WorldError};
@@ -169,7 +169,7 @@ proptest! {
         seed in any::<u64>(),
     ) {
         let Some(w) = random_world(&obstacles) else { return Ok(()) };
-        let problem = Problem::at_start(&w);
+        let problem = w.problem_at_start();
         let all: Vec<usize> = (0..problem.obstacles.len()).collect();
         let fine = Checker::with_resolution(&problem, &all, problem.config.check_resolution / 4.0);
         for kind in PlannerKind::ALL {
@@ -236,7 +236,7 @@ fn ten_kilometre_world_loads_and_plans() {
         roads: [Rect(min: (0.0, 4990.0), max: (10000.0, 5010.0))],
         start: (x: 100.0, y: 5000.0), destination: (x: 160.0, y: 5000.0))";
     let w = World::from_ron_str(text).unwrap();
-    let sol = planning::plan(PlannerKind::Prrtc, &Problem::at_start(&w), 0);
+    let sol = planning::plan(PlannerKind::Prrtc, &w.problem_at_start(), 0);
     assert_eq!(sol.status, PlanStatus::Solved);
 }
 

@@ -3,7 +3,6 @@
 
 use std::path::{Path, PathBuf};
 
-use prrtc::planning::Problem;
 use prrtc::study::csvio::{self, EpisodeRow};
 use prrtc::study::sweep::{self, DisturbancePreset, Shard, StudyOptions};
 use prrtc::world::{PlannerKind, World};
@@ -400,7 +399,7 @@ fn ompl_benchmark_log_parses_as_ompls_reader_expects() {
     use prrtc::study::ompl;
     let w = World::load(WORLD).unwrap();
     let kinds = [PlannerKind::Rrt, PlannerKind::Prrtc];
-    let problem = Problem::at_start(&w);
+    let problem = w.problem_at_start();
     let (c, runs) = prrtc::study::compare::compare_with_runs(&w, &problem, &kinds, 3);
     let info = ompl::LogInfo {
         experiment: "prrtc compare test".into(),
@@ -490,7 +489,7 @@ fn compare_rows_agree_with_their_runs_and_split_prrtc_iterations() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
     let w = World::load(path).unwrap();
     let kinds = [PlannerKind::Prrt, PlannerKind::Prrtc];
-    let problem = Problem::at_start(&w);
+    let problem = w.problem_at_start();
     let (c, runs) = prrtc::study::compare::compare_with_runs(&w, &problem, &kinds, 12);
     for (row, recs) in c.planners.iter().zip(&runs) {
         let solved: Vec<f64> = recs

@@ -214,7 +214,9 @@ mod tests {
             destination: (x: 30.0, y: 0.0, heading: 0.0, tolerance: 1.5),
             obstacles: [],
         )"#;
-        Problem::at_start(&World::from_ron_str(src).expect("valid world"))
+        World::from_ron_str(src)
+            .expect("valid world")
+            .problem_at_start()
     }
 
     fn st(x: f64, y: f64, h: f64) -> State {

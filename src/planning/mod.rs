@@ -14,6 +14,7 @@
 
 pub mod bezier;
 pub mod join;
+pub mod params;
 pub mod ppm;
 pub mod problem;
 pub mod prrtc;
@@ -33,7 +34,7 @@ use validity::Checker;
 use crate::geometry::P;
 use crate::path::ReferencePath;
 use crate::vehicle::State;
-use crate::world::PlannerKind;
+use params::PlannerKind;
 
 /// The random generator every planner takes: seeded, portable, no global state.
 pub type PlanRng = rand::rngs::Xoshiro256PlusPlus;

@@ -33,8 +33,8 @@
 //!   grid would exceed [`MAX_CELLS`]. A degenerate axis (extent below one cell, or zero)
 //!   gets a single cell of that extent.
 
+use super::params::SigmaUnits;
 use crate::geometry::P;
-use crate::world::SigmaUnits;
 use rand::{Rng, RngExt};
 
 /// Largest number of grid cells a map may have; finer grids are coarsened to fit.

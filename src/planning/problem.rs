@@ -1,8 +1,8 @@
 //! The planning problem (OMPL's ProblemDefinition): what is known when a plan is asked for.
 
+use super::params::PlannerConfig;
 use crate::geometry::{P, Shape};
 use crate::vehicle::{State, VehicleParams};
-use crate::world::{PlannerConfig, World};
 
 /// Trees must end within this fraction of the destination tolerance, so that the car, which
 /// stops a little short of the path end, still comes to rest inside the tolerance disc.
@@ -121,62 +121,6 @@ impl DrivableCache {
 }
 
 impl Problem {
-    /// A problem in `world` from `start` with the given known obstacles.
-    pub fn new(world: &World, start: State, obstacles: Vec<Obstacle>, safety_radius: f64) -> Self {
-        let d = world.spec.destination;
-        let goal_heading = d
-            .heading
-            .unwrap_or_else(|| (d.y - world.spec.start.y).atan2(d.x - world.spec.start.x));
-        let b = world.spec.bounds;
-        Problem {
-            bounds: (P::new(b.min.0, b.min.1), P::new(b.max.0, b.max.1)),
-            roads: world.road_polygons.clone(),
-            curbs: world.curbs.clone(),
-            obstacles,
-            vehicle: world.spec.ego,
-            start,
-            start_steer: 0.0,
-            goal: Target {
-                pos: P::new(d.x, d.y),
-                radius: d.tolerance * GOAL_RADIUS_FRACTION,
-                heading: None,
-            },
-            goal_heading,
-            safety_radius,
-            config: world.spec.planner,
-            drivable_cache: Default::default(),
-        }
-    }
-
-    /// The problem as sensed from the start pose at t = 0: obstacles present at t = 0 whose
-    /// outline comes within the sensing range of the start.
-    pub fn at_start(world: &World) -> Self {
-        let s = world.spec.start;
-        let start = State {
-            x: s.x,
-            y: s.y,
-            heading: s.heading,
-            speed: 0.0,
-        };
-        let range = world.spec.sensing.range;
-        let spacing = world.spec.sensing.outline_spacing;
-        let obstacles = (0..world.spec.obstacles.len())
-            .filter_map(|i| {
-                let shape = world.obstacle_shape_at(i, 0.0)?;
-                let outline = shape.outline_points(spacing);
-                let near = outline
-                    .iter()
-                    .any(|p| (p - P::new(s.x, s.y)).norm() <= range);
-                near.then(|| Obstacle {
-                    name: world.spec.obstacles[i].name.clone(),
-                    shape,
-                    outline,
-                })
-            })
-            .collect();
-        Self::new(world, start, obstacles, world.safety_radius())
-    }
-
     /// The state at the destination used as the root of reversed trees.
     pub fn goal_state(&self) -> State {
         State {

@@ -708,7 +708,7 @@ mod tests {
     /// A straight westbound branch through the stopped car of `comparison.ron`.
     fn through_the_car() -> (Problem, Part, Steering) {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
-        let problem = Problem::at_start(&World::load(path).unwrap());
+        let problem = World::load(path).unwrap().problem_at_start();
         let steering = Steering::from_problem(&problem);
         let l = problem.vehicle.wheelbase;
         let mut s = State {

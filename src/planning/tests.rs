@@ -67,7 +67,7 @@ fn assert_turning_radius(problem: &Problem, sol: &Solution, what: &str) {
 #[test]
 fn every_planner_solves_every_world_and_paths_are_valid() {
     for w in worlds() {
-        let problem = Problem::at_start(&w);
+        let problem = w.problem_at_start();
         let expect_path = w
             .spec
             .expect
@@ -113,7 +113,7 @@ fn same_seed_gives_identical_trees_and_path() {
         "/worlds/one_lane_left_turn.ron"
     ))
     .unwrap();
-    let problem = Problem::at_start(&w);
+    let problem = w.problem_at_start();
     for kind in PlannerKind::ALL {
         let a = plan(kind, &problem, 7);
         let b = plan(kind, &problem, 7);
@@ -141,7 +141,7 @@ const WALLED: &str = r#"(
 #[test]
 fn unreachable_destination_returns_no_path_within_budget() {
     let w = World::from_ron_str(WALLED).unwrap();
-    let problem = Problem::at_start(&w);
+    let problem = w.problem_at_start();
     for kind in PlannerKind::ALL {
         let sol = plan(kind, &problem, 1);
         assert_eq!(sol.status, PlanStatus::NoPath, "{}", kind.name());
@@ -157,13 +157,13 @@ fn unreachable_destination_returns_no_path_within_budget() {
 #[test]
 fn invalid_start_and_goal_are_reported() {
     let w = World::from_ron_str(WALLED).unwrap();
-    let mut problem = Problem::at_start(&w);
+    let mut problem = w.problem_at_start();
     problem.start.x = 30.0; // inside the wall
     assert_eq!(
         plan(PlannerKind::Prrtc, &problem, 0).status,
         PlanStatus::InvalidStart
     );
-    let mut problem = Problem::at_start(&w);
+    let mut problem = w.problem_at_start();
     problem.goal.pos = crate::geometry::P::new(30.0, 5.0);
     assert_eq!(
         plan(PlannerKind::Rrt, &problem, 0).status,
@@ -178,7 +178,7 @@ fn prrtc_goes_around_the_hindering_obstacle() {
         "/worlds/one_lane_left_turn.ron"
     ))
     .unwrap();
-    let problem = Problem::at_start(&w);
+    let problem = w.problem_at_start();
     let all = Checker::all(&problem);
     let mut hindered = 0;
     for seed in 0..10 {
@@ -241,7 +241,7 @@ fn solved_paths_never_end_inside_a_margin_behind_the_destination() {
             ),
         );
         let w = World::from_ron_str(&src).unwrap();
-        let p = Problem::at_start(&w);
+        let p = w.problem_at_start();
         for seed in 0..25 {
             let sol = plan(PlannerKind::Prrtc, &p, seed);
             if sol.status == PlanStatus::Solved {
@@ -261,7 +261,7 @@ fn smoothing_splices_raw_segments_locally() {
         "/worlds/comparison.ron"
     ))
     .unwrap();
-    let p = Problem::at_start(&w);
+    let p = w.problem_at_start();
     let all = Checker::all(&p);
     let speed = Steering::from_problem(&p).speed;
     let mut exercised = 0;

@@ -26,7 +26,7 @@ use serde::Serialize;
 
 use crate::geometry::{P, Shape};
 use crate::planning::validity::Checker;
-use crate::planning::{self, Obstacle, PlanStatus, Problem, Solution};
+use crate::planning::{self, Obstacle, PlanStatus, Solution};
 use crate::sim::{Command, Incident, IncidentKind, Sim};
 use crate::tracking::Tracker;
 use crate::vehicle::State;
@@ -276,7 +276,7 @@ pub fn run_episode(world: &World, cfg: &EpisodeConfig) -> EpisodeResult {
         if need && tick < next_attempt {
             // waiting after a failed replan
         } else if need {
-            let mut problem = Problem::new(world, state, obstacles.clone(), cfg.safety_radius);
+            let mut problem = world.problem(state, obstacles.clone(), cfg.safety_radius);
             problem.start_steer = ego.steer;
             problem.drivable_cache = std::sync::Arc::clone(&drivable);
             let t0 = std::time::Instant::now();
@@ -478,7 +478,7 @@ fn remaining_hit(
     if pts.len() < 2 {
         return None;
     }
-    let problem = Problem::new(world, *state, obstacles.to_vec(), safety_radius);
+    let problem = world.problem(*state, obstacles.to_vec(), safety_radius);
     let all: Vec<usize> = (0..obstacles.len()).collect();
     let checker = Checker::new(&problem, &all);
     let states = planning::polyline_states(&pts, state.speed, &checker);

@@ -217,7 +217,7 @@ pub fn write_all(worlds_dir: &Path, out: &Path) -> Result<Vec<Figure>, FigureErr
     // Fig. 4
     let w = shipped(worlds_dir, "one_lane_left_turn")?;
     let seed = w.spec.sim.seed;
-    let problem = Problem::at_start(&w);
+    let problem = w.problem_at_start();
     let sol = planning::plan(PlannerKind::Prrtc, &problem, seed);
     let mut sc = Scene::new(&w);
     sc.set_title(&format!("Fig. 4(a) — initial pRRT path (seed {seed})"));
@@ -355,7 +355,7 @@ pub fn write_all(worlds_dir: &Path, out: &Path) -> Result<Vec<Figure>, FigureErr
     // Fig. 7: the comparison
     let w = shipped(worlds_dir, "comparison")?;
     let seed = w.spec.sim.seed;
-    let problem = Problem::at_start(&w);
+    let problem = w.problem_at_start();
     let mut panels = Vec::new();
     let mut notes = Vec::new();
     for (kind, label) in [

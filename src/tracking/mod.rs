@@ -6,6 +6,7 @@
 //! See `docs/tracking.md` for the control laws and the QP.
 
 pub mod mpc;
+pub mod params;
 pub mod stanley;
 
 pub use mpc::{FallbackReason, Mpc, MpcOutput, MpcStatus};
@@ -15,8 +16,8 @@ use std::time::Instant;
 
 use crate::geometry::P;
 use crate::path::ReferencePath;
+use crate::tracking::params::TrackerConfig;
 use crate::vehicle::{State, VehicleParams};
-use crate::world::schema::TrackerConfig;
 
 /// Errors building a tracker.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -32,8 +32,8 @@ use clarabel::solver::{
 };
 
 use crate::path::ReferencePath;
+use crate::tracking::params::TrackerConfig;
 use crate::vehicle::VehicleParams;
-use crate::world::schema::TrackerConfig;
 
 use super::TrackingError;
 

@@ -6,8 +6,8 @@
 //! the path (e > 0) steers right (δ < 0) and a car right of it steers left.
 
 use crate::path::ReferencePath;
+use crate::tracking::params::TrackerConfig;
 use crate::vehicle::{State, VehicleParams};
-use crate::world::schema::TrackerConfig;
 
 use super::TrackingError;
 

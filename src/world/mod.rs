@@ -8,6 +8,7 @@
 //! ```
 
 pub mod locate;
+mod problem;
 pub mod schema;
 mod validate;
 

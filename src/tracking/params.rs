@@ -1,0 +1,41 @@
+//! Tracker parameters, owned by the tracking module; the world schema composes them under
+//! `tracker`. Every field is documented in `docs/world-format.md`.
+
+use serde::{Deserialize, Serialize};
+
+/// Tracker parameters: Stanley lateral control and MPC speed control.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrackerConfig {
+    /// Stanley cross-track gain k [1/s].
+    pub stanley_k: f64,
+    /// Stanley softening speed k_soft [m/s].
+    pub stanley_soft: f64,
+    /// MPC prediction horizon [ticks].
+    pub horizon: usize,
+    /// MPC control horizon [ticks]; inputs after it are held.
+    pub control_horizon: usize,
+    /// Weight w1 on the progress error to the reference [1/m²].
+    pub w_position: f64,
+    /// Weight w2 on curvature-weighted speed K·v² [m·s²/m²].
+    pub w_curvature: f64,
+    /// Weight w3 on (v − v_max)² [s²/m²].
+    pub w_speed: f64,
+    /// Weight on speed changes between ticks [s²/m²].
+    pub w_smooth: f64,
+}
+
+impl Default for TrackerConfig {
+    fn default() -> Self {
+        Self {
+            stanley_k: 1.5,
+            stanley_soft: 1.0,
+            horizon: 20,
+            control_horizon: 15,
+            w_position: 1.0,
+            w_curvature: 20.0,
+            w_speed: 1.0,
+            w_smooth: 0.5,
+        }
+    }
+}
