@@ -6,9 +6,9 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use prrtc::episode::{EpisodeConfig, run_episode};
 use prrtc::planning;
 use prrtc::sim::{Command, Sim};
-use prrtc::study::episode::{EpisodeConfig, run_episode};
 use prrtc::tracking::mpc::Mpc;
 use prrtc::tracking::stanley::Stanley;
 use prrtc::world::PlannerKind;

@@ -8,11 +8,13 @@
 //! `study → sim → {planning, tracking, vehicle, world}`; only [`sim`] names rapier2d.
 #![warn(missing_docs)]
 
+pub mod episode;
 pub mod geometry;
 pub mod path;
 pub mod planning;
 pub mod render;
 pub mod sim;
+pub mod stats;
 pub mod study;
 pub mod tracking;
 pub mod vehicle;

@@ -7,8 +7,9 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use prrtc::planning::{self, PlanStatus};
+use prrtc::planning::{PlannerSpec, Registry};
 use prrtc::study::sweep::{self, DisturbancePreset, StudyError};
-use prrtc::world::{PlannerKind, World};
+use prrtc::world::World;
 
 #[derive(Parser)]
 #[command(
@@ -293,10 +294,13 @@ fn load(path: &Path) -> anyhow::Result<World> {
     Ok(World::load(path)?)
 }
 
-fn planner_kind(name: &str) -> anyhow::Result<PlannerKind> {
-    PlannerKind::from_name(name).ok_or_else(|| {
+/// Resolves `--planner NAME` through the planner registry.
+fn planner_kind(name: &str) -> anyhow::Result<PlannerSpec> {
+    let registry = Registry::builtin();
+    registry.get(name).cloned().ok_or_else(|| {
         BadInput(format!(
-            "--planner: unknown planner {name:?}; expected one of rrt, prrt, rrt-connect, prrtc"
+            "--planner: unknown planner {name:?}; expected one of {}",
+            registry.names().join(", ")
         ))
         .into()
     })
@@ -336,7 +340,7 @@ fn plan(
     let kind = planner_kind(planner)?;
     let mut problem = w.problem_at_start();
     problem.safety_radius = safety_radius(&w, r)?;
-    let sol = planning::plan(kind, &problem, seed);
+    let sol = planning::plan(&kind, &problem, seed);
     if let Some(out) = output {
         let title = format!(
             "{} — {} (seed {seed}): {}",
@@ -358,7 +362,7 @@ fn plan(
             "path_length_m": length,
             "smoothing_fallbacks": sol.stats.smoothing_fallbacks,
             "tree_sizes": sol.stats.tree_sizes,
-            "hindering_obstacles": sol.trace.hindering,
+            "hindering_obstacles": prrtc::planning::prrtc::Trace::of(&sol).hindering,
             "path": sol.smoothed.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>(),
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
@@ -545,7 +549,7 @@ fn run(
     json: bool,
     check: bool,
 ) -> anyhow::Result<ExitCode> {
-    use prrtc::study::episode::{self, EpisodeConfig, Outcome};
+    use prrtc::episode::{self, EpisodeConfig, Outcome};
     let w = load(world)?;
     let mut cfg = EpisodeConfig::from_world(&w);
     if let Some(p) = planner {

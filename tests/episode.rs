@@ -1,6 +1,6 @@
 //! Closed-loop episodes: planner + Stanley/MPC + rapier.
 
-use prrtc::study::episode::{EpisodeConfig, Outcome, run_episode};
+use prrtc::episode::{EpisodeConfig, Outcome, run_episode};
 use prrtc::study::output;
 use prrtc::world::World;
 
@@ -123,7 +123,7 @@ fn same_world_and_seed_give_identical_outputs() {
     let a = run_episode(&w, &cfg);
     let b = run_episode(&w, &cfg);
     assert_eq!(output::trajectory_csv(&a), output::trajectory_csv(&b));
-    let strip = |r: &prrtc::study::episode::EpisodeResult| {
+    let strip = |r: &prrtc::episode::EpisodeResult| {
         let mut v = serde_json::to_value(&r.summary).unwrap();
         v.as_object_mut().unwrap().remove("timing");
         v

@@ -247,13 +247,10 @@ fn coordinates_near_ten_million_metres_keep_working() {
         start: (x: 9999910.0, y: 0.0), destination: (x: 9999980.0, y: 0.0),
         obstacles: [(name: \"van\", kind: Vehicle(length: 4.5, width: 1.8), pose: (x: 9999945.0, y: 0.0))])";
     let w = World::from_ron_str(text).unwrap();
-    let r = prrtc::study::episode::run_episode(
-        &w,
-        &prrtc::study::episode::EpisodeConfig::from_world(&w),
-    );
+    let r = prrtc::episode::run_episode(&w, &prrtc::episode::EpisodeConfig::from_world(&w));
     assert_eq!(
         r.summary.outcome,
-        prrtc::study::episode::Outcome::Reached,
+        prrtc::episode::Outcome::Reached,
         "{:?}",
         r.summary.collisions
     );
@@ -285,11 +282,8 @@ fn ten_thousand_obstacles_load_and_run_with_bounded_sensing() {
         steer: 0.0,
         speed: 1.0,
     });
-    let r = prrtc::study::episode::run_episode(
-        &w,
-        &prrtc::study::episode::EpisodeConfig::from_world(&w),
-    );
-    assert_eq!(r.summary.outcome, prrtc::study::episode::Outcome::Reached);
+    let r = prrtc::episode::run_episode(&w, &prrtc::episode::EpisodeConfig::from_world(&w));
+    assert_eq!(r.summary.outcome, prrtc::episode::Outcome::Reached);
 }
 
 #[test]
@@ -303,11 +297,8 @@ fn touching_and_overlapping_obstacles_are_accepted() {
             (name: \"c\", kind: Pothole(Circle(radius: 1.0)), pose: (x: 31.0, y: 4.5)),
         ])";
     let w = World::from_ron_str(text).unwrap();
-    let r = prrtc::study::episode::run_episode(
-        &w,
-        &prrtc::study::episode::EpisodeConfig::from_world(&w),
-    );
-    assert_eq!(r.summary.outcome, prrtc::study::episode::Outcome::Reached);
+    let r = prrtc::episode::run_episode(&w, &prrtc::episode::EpisodeConfig::from_world(&w));
+    assert_eq!(r.summary.outcome, prrtc::episode::Outcome::Reached);
 }
 
 #[test]
@@ -318,11 +309,8 @@ fn walled_off_destination_ends_the_episode_as_no_path() {
         obstacles: [(name: \"wall\", kind: Block([(-0.5, -6.0), (0.5, -6.0), (0.5, 6.0), (-0.5, 6.0)]), pose: (x: 30.0, y: 5.0))],
         planner: (max_iterations: 800))";
     let w = World::from_ron_str(text).unwrap();
-    let r = prrtc::study::episode::run_episode(
-        &w,
-        &prrtc::study::episode::EpisodeConfig::from_world(&w),
-    );
-    assert_eq!(r.summary.outcome, prrtc::study::episode::Outcome::NoPath);
+    let r = prrtc::episode::run_episode(&w, &prrtc::episode::EpisodeConfig::from_world(&w));
+    assert_eq!(r.summary.outcome, prrtc::episode::Outcome::NoPath);
     assert!(r.summary.collisions.is_empty());
 }
 
@@ -333,10 +321,7 @@ fn failed_output_write_leaves_previous_results_intact() {
         "/worlds/open_field.ron"
     ))
     .unwrap();
-    let r = prrtc::study::episode::run_episode(
-        &w,
-        &prrtc::study::episode::EpisodeConfig::from_world(&w),
-    );
+    let r = prrtc::episode::run_episode(&w, &prrtc::episode::EpisodeConfig::from_world(&w));
     let dir = std::env::temp_dir().join(format!("prrtc-safe-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     prrtc::study::output::write_episode(&dir, &w, &r).unwrap();

@@ -398,7 +398,7 @@ fn parse_ompl(text: &str) -> Result<OmplLog, String> {
 fn ompl_benchmark_log_parses_as_ompls_reader_expects() {
     use prrtc::study::ompl;
     let w = World::load(WORLD).unwrap();
-    let kinds = [PlannerKind::Rrt, PlannerKind::Prrtc];
+    let kinds = [PlannerKind::Rrt.into(), PlannerKind::Prrtc.into()];
     let problem = w.problem_at_start();
     let (c, runs) = prrtc::study::compare::compare_with_runs(&w, &problem, &kinds, 3);
     let info = ompl::LogInfo {
@@ -424,7 +424,7 @@ fn ompl_benchmark_log_parses_as_ompls_reader_expects() {
     assert_eq!(log.enums[0].len(), 11);
     assert_eq!(log.planners.len(), 2);
     for (pi, (name, common, props, rows)) in log.planners.iter().enumerate() {
-        assert_eq!(name, &ompl::planner_name(kinds[pi]));
+        assert_eq!(name, &ompl::planner_name(&kinds[pi]));
         assert!(common.iter().all(|l| l.contains(" = ")));
         assert!(props.iter().any(|(n, t)| n == "time" && t == "REAL"));
         assert!(props.iter().any(|(n, t)| n == "solved" && t == "BOOLEAN"));
@@ -470,8 +470,12 @@ fn ompl_benchmark_log_parses_as_ompls_reader_expects() {
 #[test]
 fn closed_loop_comparison_counts_episodes() {
     let w = World::load(WORLD).unwrap();
-    let cl =
-        prrtc::study::closed_loop::closed_loop(&w, &[PlannerKind::Prrtc], 2, w.safety_radius());
+    let cl = prrtc::study::closed_loop::closed_loop(
+        &w,
+        &[PlannerKind::Prrtc.into()],
+        2,
+        w.safety_radius(),
+    );
     assert_eq!(cl.planners.len(), 1);
     let r = &cl.planners[0];
     assert_eq!(r.episodes, 2);
@@ -488,7 +492,7 @@ fn closed_loop_comparison_counts_episodes() {
 fn compare_rows_agree_with_their_runs_and_split_prrtc_iterations() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
     let w = World::load(path).unwrap();
-    let kinds = [PlannerKind::Prrt, PlannerKind::Prrtc];
+    let kinds = [PlannerKind::Prrt.into(), PlannerKind::Prrtc.into()];
     let problem = w.problem_at_start();
     let (c, runs) = prrtc::study::compare::compare_with_runs(&w, &problem, &kinds, 12);
     for (row, recs) in c.planners.iter().zip(&runs) {

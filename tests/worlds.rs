@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use prrtc::study::episode::{EpisodeConfig, Outcome, check_expectations, run_episode};
+use prrtc::episode::{EpisodeConfig, Outcome, check_expectations, run_episode};
 use prrtc::world::World;
 
 fn world_files() -> Vec<PathBuf> {

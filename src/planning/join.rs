@@ -175,7 +175,7 @@ pub fn join(a: &State, b: &State, checker: &Checker, steering: &Steering) -> Opt
 }
 
 /// A [`join`] from `a` to `b`, else the straight segment from `a` to `b` when its bearing is
-/// within [`super::JOIN_HEADING_TOL`] of both headings and every state along it is valid.
+/// within [`super::params::JOIN_HEADING_TOL`] of both headings and every state along it is valid.
 pub fn join_or_straight(
     a: &State,
     b: &State,

@@ -108,3 +108,6 @@ impl Default for PlannerConfig {
         }
     }
 }
+
+/// Largest heading difference accepted where two trees (or path parts) join [rad].
+pub const JOIN_HEADING_TOL: f64 = 0.35;

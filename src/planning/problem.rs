@@ -76,48 +76,6 @@ pub struct Problem {
     pub safety_radius: f64,
     /// Planner parameters (budgets, steering, PPM).
     pub config: PlannerConfig,
-    /// Which probability-map cells are drivable, kept across the plans of this problem
-    /// (share one between problems in the same world, e.g. the replans of an episode, by
-    /// cloning the `Arc`).
-    pub drivable_cache: std::sync::Arc<DrivableCache>,
-}
-
-/// Which cells of the probability-map grid lie on the road, computed by the first plan of a
-/// problem and reused by the next ones (the roads and the grid do not change between them;
-/// the entry is keyed by both, so a changed grid or road set is recomputed).
-#[derive(Debug, Clone, Default)]
-pub struct DrivableCache(std::sync::OnceLock<(u64, Vec<bool>)>);
-
-impl DrivableCache {
-    /// The cached cells for `key`, if any.
-    pub(crate) fn get(&self, key: u64) -> Option<&[bool]> {
-        self.0
-            .get()
-            .filter(|(k, _)| *k == key)
-            .map(|(_, v)| v.as_slice())
-    }
-
-    /// Stores `cells` for `key` unless something is stored already.
-    pub(crate) fn offer(&self, key: u64, cells: Vec<bool>) {
-        let _ = self.0.set((key, cells));
-    }
-
-    /// The key of a grid (bounds and cell size [m]) over `roads`.
-    pub(crate) fn key(min: P, max: P, cell: f64, roads: &[Vec<P>]) -> u64 {
-        use std::hash::{Hash, Hasher};
-        let mut h = std::collections::hash_map::DefaultHasher::new();
-        for v in [min.x, min.y, max.x, max.y, cell] {
-            v.to_bits().hash(&mut h);
-        }
-        for r in roads {
-            r.len().hash(&mut h);
-            for q in r {
-                q.x.to_bits().hash(&mut h);
-                q.y.to_bits().hash(&mut h);
-            }
-        }
-        h.finish()
-    }
 }
 
 impl Problem {
@@ -134,33 +92,5 @@ impl Problem {
     /// Footprint clearance the safety radius implies, r_s − w/2 [m].
     pub fn margin(&self) -> f64 {
         (self.safety_radius - self.vehicle.width / 2.0).max(0.0)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn drivable_cache_answers_only_for_its_own_grid_and_roads() {
-        let roads = vec![vec![P::new(0.0, 0.0), P::new(1.0, 0.0), P::new(1.0, 1.0)]];
-        let (lo, hi) = (P::new(0.0, 0.0), P::new(10.0, 10.0));
-        let k = DrivableCache::key(lo, hi, 1.0, &roads);
-        let c = DrivableCache::default();
-        assert!(c.get(k).is_none());
-        c.offer(k, vec![true, false]);
-        assert_eq!(c.get(k), Some(&[true, false][..]));
-        // another cell size, other bounds or other roads: a different key, no answer
-        assert!(c.get(DrivableCache::key(lo, hi, 0.5, &roads)).is_none());
-        assert!(
-            c.get(DrivableCache::key(lo, P::new(10.0, 11.0), 1.0, &roads))
-                .is_none()
-        );
-        let mut moved = roads.clone();
-        moved[0][1].x = 1.5;
-        assert!(c.get(DrivableCache::key(lo, hi, 1.0, &moved)).is_none());
-        // the first entry stays
-        c.offer(k, vec![false]);
-        assert_eq!(c.get(k), Some(&[true, false][..]));
     }
 }

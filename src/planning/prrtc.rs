@@ -53,16 +53,93 @@
 //! - Candidate goals that fall inside an obstacle's inflated region or off the road are
 //!   skipped before any tree is grown.
 
+use std::sync::Arc;
+
 use super::join;
+use super::params::{JOIN_HEADING_TOL, PlannerConfig};
+use super::planner::Planner;
+use super::problem::{Problem, Target};
+use super::run::Run;
+use super::sampling::{DrivableCache, PlanRng, Sampler};
+use super::solution::{PlanStatus, Solution};
 use super::tangent;
+use super::termination::Termination;
 use super::tree::{Extend, NodeIndex, Steering, Tree, can_move};
 use super::validity::{Checker, Hit};
-use super::{JOIN_HEADING_TOL, PlanRng, PlanStatus, Planner, Problem, Run, Solution, Target};
 use crate::geometry::P;
 use crate::vehicle::State;
 
+/// Parameters of pRRT-Connect.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PrrtcParams {
+    /// Sampling iterations of one sub-tree before that goal is given up.
+    pub subtree_iterations: usize,
+    /// Distance at which two trees (or a tree and a goal point) are joined [m].
+    pub connect_distance: f64,
+}
+
+impl PrrtcParams {
+    /// From the world's planner parameters (`subtree_iterations`, `connect_distance`).
+    pub fn from_config(c: &PlannerConfig) -> Self {
+        PrrtcParams {
+            subtree_iterations: c.subtree_iterations,
+            connect_distance: c.connect_distance,
+        }
+    }
+}
+
 /// The paper's planner.
-pub struct Prrtc;
+#[derive(Debug)]
+pub struct Prrtc {
+    params: PrrtcParams,
+    drivable: DrivableCache,
+}
+
+impl Prrtc {
+    /// A planner with `params`.
+    pub fn new(params: PrrtcParams) -> Self {
+        Prrtc {
+            params,
+            drivable: DrivableCache::default(),
+        }
+    }
+}
+
+/// The intermediate-goal construction of pRRT-Connect, for pictures and reports: the
+/// [`Solution::details`] of its plans.
+#[derive(Debug, Clone, Default)]
+pub struct Trace {
+    /// The first, obstacle-free pRRT path.
+    pub initial_path: Vec<P>,
+    /// Names of the hindering obstacles, in the order they were found.
+    pub hindering: Vec<String>,
+    /// Points of interest of the hindering obstacles.
+    pub points_of_interest: Vec<P>,
+    /// Safety circles (centre, radius) [m].
+    pub safety_circles: Vec<(P, f64)>,
+    /// Tangent lines (from, tangent point) [m].
+    pub tangents: Vec<(P, P)>,
+    /// Every candidate intermediate goal.
+    pub intermediate_goals: Vec<P>,
+    /// The intermediate goals that were used.
+    pub chosen_goals: Vec<P>,
+}
+
+impl Trace {
+    /// The trace of a solution; empty unless pRRT-Connect made it.
+    pub fn of(sol: &Solution) -> &Trace {
+        static EMPTY: Trace = Trace {
+            initial_path: Vec::new(),
+            hindering: Vec::new(),
+            points_of_interest: Vec::new(),
+            safety_circles: Vec::new(),
+            tangents: Vec::new(),
+            intermediate_goals: Vec::new(),
+            chosen_goals: Vec::new(),
+        };
+        sol.details::<Trace>().unwrap_or(&EMPTY)
+    }
+}
 
 /// Deepest recursion on broken parts.
 const MAX_DEPTH: usize = 8;
@@ -98,26 +175,32 @@ impl Part {
 }
 
 impl Planner for Prrtc {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "prrtc"
     }
 
-    fn solve(&self, problem: &Problem, rng: &mut PlanRng) -> Solution {
-        let mut run = Run::new(problem, rng);
+    fn clear(&mut self) {
+        self.drivable = DrivableCache::default();
+    }
+
+    fn solve(&mut self, problem: &Problem, ptc: &Termination, rng: &mut PlanRng) -> Solution {
+        let mut run = Run::new(problem, rng, ptc, &self.drivable);
         let all = Checker::all(problem);
         if let Some(s) = run.precheck(&all) {
-            return Solution::failed(s, run);
+            return run.fail(s);
         }
         let goal_root = problem.goal_state();
         let mut ctx = Ctx {
             all: &all,
             all_ids: (0..problem.obstacles.len()).collect(),
             first: true,
-            search_limit: (problem.config.max_iterations as f64 * SEARCH_SHARE) as usize,
+            search_limit: (run.budget as f64 * SEARCH_SHARE) as usize,
+            params: self.params,
+            trace: Trace::default(),
             searching: true,
             failed: Vec::new(),
         };
-        match ctx.segment(
+        let mut sol = match ctx.segment(
             &mut run,
             problem.start,
             problem.goal,
@@ -133,15 +216,20 @@ impl Planner for Prrtc {
                 ctx.searching = false;
                 match ctx.direct(&mut run, problem.start, problem.goal, goal_root) {
                     Some(part) => run.finish(part.nodes, part.dense, &all),
-                    None => Solution::failed(PlanStatus::NoPath, run),
+                    None => run.fail(PlanStatus::NoPath),
                 }
             }
-        }
+        };
+        sol.details = Some(Arc::new(ctx.trace));
+        sol
     }
 }
 
 struct Ctx<'c> {
     all: &'c Checker,
+    params: PrrtcParams,
+    /// The construction, for pictures.
+    trace: Trace,
     all_ids: Vec<usize>,
     first: bool,
     /// Iterations the intermediate-goal search may use before the fallback takes over.
@@ -185,12 +273,9 @@ impl Ctx<'_> {
                 let sampler = run.sampler(goal.pos, &considered, true);
                 let mut tree = Tree::with_steer(start, false, start_steer(problem, &start));
                 let budget = if self.first {
-                    problem
-                        .config
-                        .subtree_iterations
-                        .max(problem.config.max_iterations / 4)
+                    self.params.subtree_iterations.max(run.budget / 4)
                 } else {
-                    problem.config.subtree_iterations
+                    self.params.subtree_iterations
                 };
                 let reached = run.grow(&mut tree, &checker, &sampler, &goal, budget);
                 run.record(
@@ -202,7 +287,7 @@ impl Ctx<'_> {
                 );
                 let mut part = Part::of_tree(&tree, reached?, &checker, &run.steering);
                 if self.first {
-                    run.trace.initial_path = part.dense.iter().map(|s| P::new(s.x, s.y)).collect();
+                    self.trace.initial_path = part.dense.iter().map(|s| P::new(s.x, s.y)).collect();
                     run.initial_iterations = Some(run.iterations);
                     self.first = false;
                 }
@@ -220,8 +305,8 @@ impl Ctx<'_> {
         let mut cons = considered.clone();
         cons.push(hit);
         let name = problem.obstacles[hit].name.clone();
-        if !run.trace.hindering.contains(&name) {
-            run.trace.hindering.push(name);
+        if !self.trace.hindering.contains(&name) {
+            self.trace.hindering.push(name);
         }
         let cons_checker = Checker::new(problem, &cons);
         // a posed sub-goal's root is where the reversed trees start: if it violates the
@@ -263,7 +348,7 @@ impl Ctx<'_> {
                 depth,
             ) {
                 if steered {
-                    run.trace.chosen_goals.push(g);
+                    self.trace.chosen_goals.push(g);
                 }
                 return Some(p);
             }
@@ -327,10 +412,10 @@ impl Ctx<'_> {
         depth: usize,
     ) -> Option<(Part, bool)> {
         let problem = run.problem;
-        let sub = problem.config.subtree_iterations;
+        let sub = self.params.subtree_iterations;
         let t1_target = Target {
             pos: g,
-            radius: problem.config.connect_distance.max(1.0),
+            radius: self.params.connect_distance.max(1.0),
             heading: None,
         };
         let join_r = join::reach(&run.steering);
@@ -418,7 +503,7 @@ impl Ctx<'_> {
         let p1 = if p1_broken {
             let t = Target {
                 pos: P::new(leaf2_state.x, leaf2_state.y),
-                radius: problem.config.connect_distance,
+                radius: self.params.connect_distance,
                 heading: Some((leaf2_state.heading, JOIN_HEADING_TOL)),
             };
             self.segment(
@@ -480,7 +565,13 @@ impl Ctx<'_> {
     }
 
     /// Intermediate goals around obstacle `o`, shortest detour first.
-    fn candidate_goals(&self, run: &mut Run<'_>, start: &State, goal: &Target, o: usize) -> Vec<P> {
+    fn candidate_goals(
+        &mut self,
+        run: &mut Run<'_>,
+        start: &State,
+        goal: &Target,
+        o: usize,
+    ) -> Vec<P> {
         let problem = run.problem;
         let r = problem.safety_radius;
         let w = problem.vehicle.width;
@@ -489,17 +580,17 @@ impl Ctx<'_> {
         let d = goal.pos;
         let mut goals: Vec<(f64, P)> = Vec::new();
         for &c in &pois {
-            run.trace.points_of_interest.push(c);
-            run.trace.safety_circles.push((c, r));
+            self.trace.points_of_interest.push(c);
+            self.trace.safety_circles.push((c, r));
             for from in [s, d] {
                 if let Some(ts) = tangent::tangent_points(from, c, r) {
                     for t in ts {
-                        run.trace.tangents.push((from, t));
+                        self.trace.tangents.push((from, t));
                     }
                 }
             }
             for g in tangent::intermediate_goals(s, d, c, r) {
-                run.trace.intermediate_goals.push(g);
+                self.trace.intermediate_goals.push(g);
                 // outside every safety circle of the obstacle, not only its own
                 let outside = pois.iter().all(|q| (g - q).norm() >= r - 1e-6);
                 if !outside || !goal_usable(&g, problem) {
@@ -660,14 +751,13 @@ fn grow_joining(
     run: &mut Run<'_>,
     tree: &mut Tree,
     checker: &Checker,
-    sampler: &super::Sampler,
+    sampler: &Sampler,
     target: &Target,
     max_iters: usize,
     join: impl Fn(&Tree, usize) -> Option<usize>,
 ) -> Option<(usize, Option<usize>)> {
-    let mut local = 0;
-    while local < max_iters && !run.exhausted() && !tree.stuck() {
-        local += 1;
+    let stop = run.within(max_iters);
+    while !stop.should_stop(run.iterations) && !tree.stuck() {
         run.iterations += 1;
         let sample = sampler.sample(run.rng)?;
         match tree.extend(sample, checker, &run.steering, target) {
@@ -765,7 +855,9 @@ mod tests {
         assert_eq!(t.len(), 1);
         // the planner's growth loop stops at once on a stuck tree
         let mut rng = <crate::planning::PlanRng as rand::SeedableRng>::seed_from_u64(1);
-        let mut run = Run::new(&problem, &mut rng);
+        let ptc = Termination::from_config(&problem.config);
+        let cache = DrivableCache::default();
+        let mut run = Run::new(&problem, &mut rng, &ptc, &cache);
         let sampler = run.sampler(target.pos, &[0], true);
         assert_eq!(run.grow(&mut t, &car, &sampler, &target, 100), None);
         assert_eq!(run.iterations, 0);

@@ -7,39 +7,90 @@
 //! extra goal bias. Both stop when a node lands in the destination disc (the paper's
 //! `dist(x_new, x_goal) ≤ r_goal`).
 
+use super::params::PlannerConfig;
+use super::planner::Planner;
+use super::problem::Problem;
+use super::run::Run;
+use super::sampling::{DrivableCache, PlanRng};
+use super::solution::{PlanStatus, Solution};
+use super::termination::Termination;
 use super::tree::Tree;
 use super::validity::Checker;
-use super::{PlanRng, PlanStatus, Planner, Problem, Run, Solution};
 
-/// RRT (`prob: false`) or pRRT (`prob: true`).
+/// Parameters of RRT and pRRT.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RrtParams {
+    /// Sample from the position probability map (pRRT) instead of uniformly with
+    /// [`super::RRT_GOAL_BIAS`] (RRT).
+    pub probability_map: bool,
+}
+
+impl RrtParams {
+    /// Plain RRT.
+    pub fn uniform(_c: &PlannerConfig) -> Self {
+        RrtParams {
+            probability_map: false,
+        }
+    }
+
+    /// pRRT (the map's λ, σ and cell come from the problem's parameters).
+    pub fn probability_map(_c: &PlannerConfig) -> Self {
+        RrtParams {
+            probability_map: true,
+        }
+    }
+}
+
+/// RRT or pRRT.
+#[derive(Debug)]
 pub struct Rrt {
-    /// Sample from the position probability map (pRRT) instead of uniformly.
-    pub prob: bool,
+    params: RrtParams,
+    drivable: DrivableCache,
+}
+
+impl Rrt {
+    /// A planner with `params`.
+    pub fn new(params: RrtParams) -> Self {
+        Rrt {
+            params,
+            drivable: DrivableCache::default(),
+        }
+    }
+
+    fn prob(&self) -> bool {
+        self.params.probability_map
+    }
 }
 
 impl Planner for Rrt {
-    fn name(&self) -> &'static str {
-        if self.prob { "prrt" } else { "rrt" }
+    fn name(&self) -> &str {
+        if self.prob() { "prrt" } else { "rrt" }
     }
 
-    fn solve(&self, problem: &Problem, rng: &mut PlanRng) -> Solution {
-        let mut run = Run::new(problem, rng);
+    fn solve(&mut self, problem: &Problem, ptc: &Termination, rng: &mut PlanRng) -> Solution {
+        let prob = self.prob();
+        let name = self.name().to_string();
+        let mut run = Run::new(problem, rng, ptc, &self.drivable);
         let checker = Checker::all(problem);
         let all: Vec<usize> = (0..problem.obstacles.len()).collect();
         if let Some(s) = run.precheck(&checker) {
-            return Solution::failed(s, run);
+            return run.fail(s);
         }
-        let sampler = run.sampler(problem.goal.pos, &all, self.prob);
+        let sampler = run.sampler(problem.goal.pos, &all, prob);
         let mut tree = Tree::with_steer(problem.start, false, problem.start_steer);
         let budget = run.budget;
         let reached = run.grow(&mut tree, &checker, &sampler, &problem.goal, budget);
-        run.record(&tree, format!("{} start→destination", self.name()));
+        run.record(&tree, format!("{name} start→destination"));
         match reached {
             Some(id) => {
                 let (raw, dense) = tree.path(id, &checker, &run.steering);
                 run.finish(raw, dense, &checker)
             }
-            None => Solution::failed(PlanStatus::NoPath, run),
+            None => run.fail(PlanStatus::NoPath),
         }
+    }
+
+    fn clear(&mut self) {
+        self.drivable = DrivableCache::default();
     }
 }

@@ -14,32 +14,74 @@
 //! rather than at exactly the same state, since two bicycle trees never meet exactly.
 
 use super::join;
+use super::params::{JOIN_HEADING_TOL, PlannerConfig};
+use super::planner::Planner;
+use super::problem::{Problem, Target};
+use super::run::Run;
+use super::sampling::{DrivableCache, PlanRng};
+use super::solution::{PlanStatus, Solution};
+use super::termination::Termination;
 use super::tree::{Extend, Steering, Tree};
 use super::validity::Checker;
-use super::{JOIN_HEADING_TOL, PlanRng, PlanStatus, Planner, Problem, Run, Solution, Target};
 use crate::geometry::P;
 use crate::vehicle::State;
 
-/// Bidirectional RRT-Connect.
-pub struct RrtConnect;
+/// Parameters of RRT-Connect.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RrtConnectParams {
+    /// Distance at which a connecting tree's node counts as reaching the other tree's new
+    /// node [m].
+    pub connect_distance: f64,
+    /// Greedy connect steps per iteration at most.
+    pub connect_steps: usize,
+}
 
-/// Greedy connect steps per iteration at most.
-const CONNECT_STEPS: usize = 40;
+impl RrtConnectParams {
+    /// From the world's planner parameters (`connect_distance`).
+    pub fn from_config(c: &PlannerConfig) -> Self {
+        RrtConnectParams {
+            connect_distance: c.connect_distance,
+            connect_steps: 40,
+        }
+    }
+}
+
+/// Bidirectional RRT-Connect.
+#[derive(Debug)]
+pub struct RrtConnect {
+    params: RrtConnectParams,
+    drivable: DrivableCache,
+}
+
+impl RrtConnect {
+    /// A planner with `params`.
+    pub fn new(params: RrtConnectParams) -> Self {
+        RrtConnect {
+            params,
+            drivable: DrivableCache::default(),
+        }
+    }
+}
 
 impl Planner for RrtConnect {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "rrt-connect"
     }
 
-    fn solve(&self, problem: &Problem, rng: &mut PlanRng) -> Solution {
-        let mut run = Run::new(problem, rng);
+    fn clear(&mut self) {
+        self.drivable = DrivableCache::default();
+    }
+
+    fn solve(&mut self, problem: &Problem, ptc: &Termination, rng: &mut PlanRng) -> Solution {
+        let params = self.params;
+        let mut run = Run::new(problem, rng, ptc, &self.drivable);
         let checker = Checker::all(problem);
         let all: Vec<usize> = (0..problem.obstacles.len()).collect();
         if let Some(s) = run.precheck(&checker) {
-            return Solution::failed(s, run);
+            return run.fail(s);
         }
         if !checker.valid(&problem.goal_state()) {
-            return Solution::failed(PlanStatus::InvalidGoal, run);
+            return run.fail(PlanStatus::InvalidGoal);
         }
         let sampler = run.sampler(problem.goal.pos, &all, false);
         let mut fwd = Tree::with_steer(problem.start, false, problem.start_steer);
@@ -69,7 +111,7 @@ impl Planner for RrtConnect {
                 }
                 Extend::Advanced(new) => {
                     let ns = a.nodes()[new].state;
-                    if let Some(j) = connect(&mut run, b, &ns, &checker) {
+                    if let Some(j) = connect(&mut run, &params, b, &ns, &checker) {
                         found = Some(if forward_turn { (new, j) } else { (j, new) });
                         break;
                     }
@@ -80,7 +122,7 @@ impl Planner for RrtConnect {
         run.record(&fwd, "rrt-connect start".into());
         run.record(&bwd, "rrt-connect destination".into());
         let Some((i, j)) = found else {
-            return Solution::failed(PlanStatus::NoPath, run);
+            return run.fail(PlanStatus::NoPath);
         };
         let (mut raw, mut dense) = fwd.path(i, &checker, &run.steering);
         let (raw2, dense2) = bwd.path(j, &checker, &run.steering);
@@ -90,7 +132,7 @@ impl Planner for RrtConnect {
             .zip(raw2.first())
             .and_then(|(a, b)| join::join_or_straight(a, b, &checker, &run.steering));
         let Some(join) = join else {
-            return Solution::failed(PlanStatus::NoPath, run);
+            return run.fail(PlanStatus::NoPath);
         };
         dense.extend(join.dense);
         raw.extend(join.nodes);
@@ -102,10 +144,16 @@ impl Planner for RrtConnect {
 
 /// Extends `tree` greedily toward `to` until one of its nodes can be joined to it (returns
 /// that node) or it is trapped. Each extension attempt is one iteration.
-fn connect(run: &mut Run<'_>, tree: &mut Tree, to: &State, checker: &Checker) -> Option<usize> {
+fn connect(
+    run: &mut Run<'_>,
+    params: &RrtConnectParams,
+    tree: &mut Tree,
+    to: &State,
+    checker: &Checker,
+) -> Option<usize> {
     let target = Target {
         pos: P::new(to.x, to.y),
-        radius: run.problem.config.connect_distance,
+        radius: params.connect_distance,
         heading: Some((to.heading, JOIN_HEADING_TOL)),
     };
     let mut near = tree.nearest(target.pos);
@@ -113,7 +161,7 @@ fn connect(run: &mut Run<'_>, tree: &mut Tree, to: &State, checker: &Checker) ->
         return Some(near);
     }
     let mut best = f64::INFINITY;
-    for _ in 0..CONNECT_STEPS {
+    for _ in 0..params.connect_steps {
         if run.exhausted() {
             return None;
         }

@@ -1,7 +1,10 @@
 //! Planner tests over the shipped worlds and small synthetic ones.
 
+use super::simplify::smooth_spliced;
+use super::tree::Steering;
 use super::validity::Checker;
 use super::*;
+use crate::geometry::P;
 use crate::vehicle::State;
 use crate::world::World;
 
@@ -184,15 +187,22 @@ fn prrtc_goes_around_the_hindering_obstacle() {
     for seed in 0..10 {
         let sol = plan(PlannerKind::Prrtc, &problem, seed);
         assert_eq!(sol.status, PlanStatus::Solved, "seed {seed}");
-        let initial = polyline_states(&sol.trace.initial_path, 1.0, &all);
-        if sol.trace.hindering.is_empty() {
+        let initial = polyline_states(
+            &crate::planning::prrtc::Trace::of(&sol).initial_path,
+            1.0,
+            &all,
+        );
+        if crate::planning::prrtc::Trace::of(&sol).hindering.is_empty() {
             // the obstacle-free path happened to miss the car: nothing to go around
             let hits_obstacle = |s: &State| matches!(all.hit(s), Some(validity::Hit::Obstacle(_)));
             assert!(!initial.iter().any(hits_obstacle), "seed {seed}");
             continue;
         }
         hindered += 1;
-        assert_eq!(sol.trace.hindering, vec!["stopped_car".to_string()]);
+        assert_eq!(
+            crate::planning::prrtc::Trace::of(&sol).hindering,
+            vec!["stopped_car".to_string()]
+        );
         // the initial obstacle-free path really hits the car
         assert!(
             initial
@@ -201,7 +211,7 @@ fn prrtc_goes_around_the_hindering_obstacle() {
             "seed {seed}"
         );
         // points of interest are more than half the ego width apart
-        let pois = &sol.trace.points_of_interest;
+        let pois = &crate::planning::prrtc::Trace::of(&sol).points_of_interest;
         assert!(!pois.is_empty());
         for i in 0..pois.len() {
             for j in 0..i {
@@ -209,8 +219,16 @@ fn prrtc_goes_around_the_hindering_obstacle() {
             }
         }
         // two intermediate goals per point of interest
-        assert_eq!(sol.trace.intermediate_goals.len(), 2 * pois.len());
-        assert_eq!(sol.trace.chosen_goals.len(), 1);
+        assert_eq!(
+            crate::planning::prrtc::Trace::of(&sol)
+                .intermediate_goals
+                .len(),
+            2 * pois.len()
+        );
+        assert_eq!(
+            crate::planning::prrtc::Trace::of(&sol).chosen_goals.len(),
+            1
+        );
         assert!(sol.trees.len() >= 3);
     }
     assert!(hindered >= 3, "only {hindered}/10 seeds were hindered");

@@ -521,7 +521,7 @@ impl Checker {
     }
 
     /// Whether `a → b` is a drivable straight join: they coincide within 1 cm, or the bearing
-    /// from `a` to `b` is within [`super::JOIN_HEADING_TOL`] of both headings (so the join
+    /// from `a` to `b` is within [`super::params::JOIN_HEADING_TOL`] of both headings (so the join
     /// drives forward and never sideways).
     pub fn join_is_forward(a: &State, b: &State) -> bool {
         let (dx, dy) = (b.x - a.x, b.y - a.y);
@@ -529,7 +529,7 @@ impl Checker {
             return true;
         }
         let bearing = dy.atan2(dx);
-        let tol = super::JOIN_HEADING_TOL;
+        let tol = super::params::JOIN_HEADING_TOL;
         crate::vehicle::wrap_angle(bearing - a.heading).abs() <= tol
             && crate::vehicle::wrap_angle(bearing - b.heading).abs() <= tol
     }

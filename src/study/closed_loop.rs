@@ -5,8 +5,9 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::episode::{EpisodeConfig, Outcome, Summary, run_episode};
-use crate::world::{PlannerKind, World};
+use crate::episode::{EpisodeConfig, Outcome, Summary, run_episode};
+use crate::planning::PlannerSpec;
+use crate::world::World;
 
 /// One planner's closed-loop row.
 #[derive(Debug, Clone, Serialize)]
@@ -44,7 +45,7 @@ pub struct ClosedLoop {
     pub planners: Vec<ClosedLoopRow>,
 }
 
-fn row(kind: PlannerKind, s: &[Summary]) -> ClosedLoopRow {
+fn row(kind: &PlannerSpec, s: &[Summary]) -> ClosedLoopRow {
     let n = s.len();
     let mean = |v: Vec<f64>| {
         if v.is_empty() {
@@ -83,18 +84,18 @@ fn row(kind: PlannerKind, s: &[Summary]) -> ClosedLoopRow {
 /// parallel on the current rayon pool; results do not depend on the thread count.
 pub fn closed_loop(
     world: &World,
-    kinds: &[PlannerKind],
+    kinds: &[PlannerSpec],
     runs: usize,
     safety_radius: f64,
 ) -> ClosedLoop {
     let planners = kinds
         .iter()
-        .map(|&k| {
+        .map(|k| {
             let summaries: Vec<Summary> = (0..runs)
                 .into_par_iter()
                 .map(|seed| {
                     let cfg = EpisodeConfig {
-                        planner: k,
+                        planner: k.clone(),
                         seed: seed as u64,
                         safety_radius,
                         ..EpisodeConfig::from_world(world)

@@ -2,8 +2,9 @@
 
 use serde::Serialize;
 
-use crate::planning::{self, PlanStatus, Problem};
-use crate::world::{PlannerKind, World};
+use crate::planning::prrtc::Trace;
+use crate::planning::{Pipeline, PlanStatus, PlannerSpec, Problem};
+use crate::world::World;
 
 /// One planner's row of the comparison table.
 #[derive(Debug, Clone, Serialize)]
@@ -43,7 +44,7 @@ pub struct Comparison {
     pub planners: Vec<CompareRow>,
 }
 
-pub use super::stats::median;
+pub use crate::stats::median;
 
 fn mean(v: &[f64]) -> f64 {
     if v.is_empty() {
@@ -72,7 +73,7 @@ pub struct RunRecord {
 
 /// Plans `runs` times (seeds 0..runs) with each planner in the world as sensed from the
 /// start, single-threaded so that planning times are comparable.
-pub fn compare(world: &World, problem: &Problem, kinds: &[PlannerKind], runs: usize) -> Comparison {
+pub fn compare(world: &World, problem: &Problem, kinds: &[PlannerSpec], runs: usize) -> Comparison {
     compare_with_runs(world, problem, kinds, runs).0
 }
 
@@ -80,13 +81,13 @@ pub fn compare(world: &World, problem: &Problem, kinds: &[PlannerKind], runs: us
 pub fn compare_with_runs(
     world: &World,
     problem: &Problem,
-    kinds: &[PlannerKind],
+    kinds: &[PlannerSpec],
     runs: usize,
 ) -> (Comparison, Vec<Vec<RunRecord>>) {
     let mut records = Vec::new();
     let planners = kinds
         .iter()
-        .map(|&k| {
+        .map(|k| {
             let mut iters_ok = Vec::new();
             let mut iters_all = Vec::new();
             let mut times = Vec::new();
@@ -95,8 +96,11 @@ pub fn compare_with_runs(
             let mut initial = Vec::new();
             let mut hindered = 0usize;
             let mut recs = Vec::new();
+            // one planner instance per planner, kept across the seeds like across the
+            // replans of an episode
+            let mut pipeline = Pipeline::of(k, problem);
             for seed in 0..runs as u64 {
-                let sol = planning::plan(k, problem, seed);
+                let sol = pipeline.plan(problem, seed);
                 times.push(sol.stats.wall_time_s * 1000.0);
                 iters_all.push(sol.stats.iterations as f64);
                 let solved = sol.status == PlanStatus::Solved;
@@ -106,7 +110,7 @@ pub fn compare_with_runs(
                     lengths.push(sol.path_length());
                     if let Some(i) = sol.stats.initial_iterations {
                         initial.push(i as f64);
-                        hindered += usize::from(!sol.trace.hindering.is_empty());
+                        hindered += usize::from(!Trace::of(&sol).hindering.is_empty());
                     }
                 }
                 recs.push(RunRecord {

@@ -10,7 +10,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::episode::Summary;
+use crate::episode::Summary;
 
 /// Why a CSV file could not be used.
 #[derive(Debug, thiserror::Error)]

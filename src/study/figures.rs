@@ -2,8 +2,8 @@
 
 use std::path::Path;
 
-use super::episode::{EpisodeConfig, EpisodeResult, run_episode};
 use super::output::write_atomic;
+use crate::episode::{EpisodeConfig, EpisodeResult, run_episode};
 use crate::geometry::P;
 use crate::planning::validity::{Checker, Hit};
 use crate::planning::{self, Problem, Solution};
@@ -55,7 +55,7 @@ pub fn plan_scene_with(world: &World, sol: &Solution, title: &str, layers: PlanL
             sc.tree(&t.edges, &t.label, tree_colour(i, t.reversed));
         }
     }
-    let tr = &sol.trace;
+    let tr = crate::planning::prrtc::Trace::of(sol);
     if layers.initial_path && !tr.initial_path.is_empty() {
         sc.path(
             &tr.initial_path,
@@ -222,13 +222,16 @@ pub fn write_all(worlds_dir: &Path, out: &Path) -> Result<Vec<Figure>, FigureErr
     let mut sc = Scene::new(&w);
     sc.set_title(&format!("Fig. 4(a) — initial pRRT path (seed {seed})"));
     sc.path(
-        &sol.trace.initial_path,
+        &crate::planning::prrtc::Trace::of(&sol).initial_path,
         "initial obstacle-free pRRT path",
         "#1565c0",
         0.2,
         false,
     );
-    let hit = first_hit(&problem, &sol.trace.initial_path);
+    let hit = first_hit(
+        &problem,
+        &crate::planning::prrtc::Trace::of(&sol).initial_path,
+    );
     if let Some((p, name)) = &hit {
         sc.markers(
             &[(*p, format!("collides with {name}"))],
@@ -243,10 +246,10 @@ pub fn write_all(worlds_dir: &Path, out: &Path) -> Result<Vec<Figure>, FigureErr
             "Fig. 4(a): the environment is first assumed free of obstacles; pRRT (λ = 1000) grows \
              one tree to the destination. The collision check against the detected obstacles \
              finds the path hindered by {} (marked).",
-            if sol.trace.hindering.is_empty() {
+            if crate::planning::prrtc::Trace::of(&sol).hindering.is_empty() {
                 "no obstacle".to_string()
             } else {
-                sol.trace.hindering.join(", ")
+                crate::planning::prrtc::Trace::of(&sol).hindering.join(", ")
             }
         ),
     )?;

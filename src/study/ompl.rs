@@ -33,7 +33,8 @@ use std::fmt::Write as _;
 
 use super::compare::RunRecord;
 use crate::planning::PlanStatus;
-use crate::world::{PlannerKind, World};
+use crate::planning::PlannerSpec;
+use crate::world::World;
 
 /// OMPL's `PlannerStatus` strings, in enum order.
 pub const STATUS_ENUM: [&str; 10] = [
@@ -73,7 +74,7 @@ pub const RUN_PROPERTIES: [&str; 9] = [
 ];
 
 /// Planner name in the log (`prrtc_` + the prrtc name, as OMPL's `geometric_RRT`).
-pub fn planner_name(k: PlannerKind) -> String {
+pub fn planner_name(k: &PlannerSpec) -> String {
     format!("prrtc_{}", k.name().replace('-', "_"))
 }
 
@@ -149,7 +150,7 @@ pub fn utc_string(t: std::time::SystemTime) -> String {
 /// The log text for the runs of `kinds` (in the same order as `runs`).
 pub fn benchmark_log(
     world: &World,
-    kinds: &[PlannerKind],
+    kinds: &[PlannerSpec],
     runs: &[Vec<RunRecord>],
     safety_radius: f64,
     info: &LogInfo,
@@ -177,7 +178,7 @@ pub fn benchmark_log(
     let _ = writeln!(s, "{} planners", kinds.len());
     let p = &world.spec.planner;
     for (k, recs) in kinds.iter().zip(runs) {
-        let _ = writeln!(s, "{}", planner_name(*k));
+        let _ = writeln!(s, "{}", planner_name(k));
         let common = [
             format!("max_iterations INTEGER = {}", p.max_iterations),
             format!("safety_radius REAL = {safety_radius}"),

@@ -4,7 +4,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use super::episode::EpisodeResult;
+use crate::episode::EpisodeResult;
 use crate::geometry::P;
 use crate::world::World;
 

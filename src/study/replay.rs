@@ -14,8 +14,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::episode::EpisodeResult;
 use super::output::{OutputError, write_atomic};
+use crate::episode::EpisodeResult;
 use crate::geometry::Shape;
 use crate::world::{Motion, World};
 
@@ -284,7 +284,7 @@ pub fn write_replay(dir: &Path, world: &World, r: &EpisodeResult) -> Result<Path
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::study::episode::{EpisodeConfig, run_episode};
+    use crate::episode::{EpisodeConfig, run_episode};
 
     const WORLD: &str = r#"(
         name: "replay_test",

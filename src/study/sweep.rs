@@ -17,9 +17,10 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::csvio::{self, Appender, EpisodeRow};
-use super::episode::{EpisodeConfig, mix, run_episode};
-use super::stats::percentile;
-use crate::world::{Disturbances, PlannerKind, World};
+use crate::episode::{EpisodeConfig, mix, run_episode};
+use crate::planning::PlannerSpec;
+use crate::stats::percentile;
+use crate::world::{Disturbances, World};
 
 /// Why a study could not run.
 #[derive(Debug, thiserror::Error)]
@@ -269,7 +270,7 @@ pub struct StudyOptions {
     /// Seeds per world × radius.
     pub seeds: usize,
     /// Planner override.
-    pub planner: Option<PlannerKind>,
+    pub planner: Option<PlannerSpec>,
     /// Disturbance preset.
     pub disturbance: DisturbancePreset,
     /// Worker threads (0 = all cores).
@@ -415,7 +416,7 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
         worlds: entries,
         radii: opts.radii.clone(),
         seeds: opts.seeds,
-        planner: opts.planner.map(|k| k.name().to_string()),
+        planner: opts.planner.as_ref().map(|k| k.name().to_string()),
         disturbance: opts.disturbance,
         shard: opts.shard,
     };
@@ -488,8 +489,8 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
         todo.par_iter().try_for_each(|&(wi, ri, si)| {
             let w = &worlds[wi];
             let mut cfg = EpisodeConfig::from_world(w);
-            if let Some(k) = opts.planner {
-                cfg.planner = k;
+            if let Some(k) = &opts.planner {
+                cfg.planner = k.clone();
             }
             cfg.safety_radius = manifest.radii[ri];
             cfg.seed = episode_seed(&w.name, ri, si);

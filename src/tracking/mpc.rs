@@ -35,7 +35,7 @@ use crate::path::ReferencePath;
 use crate::tracking::params::TrackerConfig;
 use crate::vehicle::VehicleParams;
 
-use super::TrackingError;
+use super::error::TrackingError;
 
 /// Iteration limit of one QP solve.
 pub const MAX_ITER: u32 = 100;
@@ -550,6 +550,31 @@ impl Mpc {
             colptr.push(rowval.len());
         }
         CscMatrix::new(dim, dim, colptr, rowval, nzval)
+    }
+}
+
+impl crate::tracking::controller::LongitudinalController for Mpc {
+    fn name(&self) -> &str {
+        "mpc"
+    }
+
+    fn speed(
+        &mut self,
+        path: &ReferencePath,
+        s: f64,
+        v: f64,
+        s_stop: f64,
+    ) -> crate::tracking::controller::LongitudinalOutput {
+        let out = self.solve(path, s, v, s_stop);
+        crate::tracking::controller::LongitudinalOutput {
+            speed: out.speed_cmd,
+            status: out.status,
+            solve_time_s: out.solve_time_s,
+        }
+    }
+
+    fn failures(&self) -> u64 {
+        Mpc::failures(self)
     }
 }
 

@@ -9,7 +9,7 @@ use crate::path::ReferencePath;
 use crate::tracking::params::TrackerConfig;
 use crate::vehicle::{State, VehicleParams};
 
-use super::TrackingError;
+use super::error::TrackingError;
 
 /// The Stanley controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -103,6 +103,49 @@ impl Stanley {
             heading_error,
             index: proj.index,
             s: proj.s,
+        }
+    }
+}
+
+/// Stanley as the tracker's lateral controller: it steers the front axle onto the
+/// front-axle reference and keeps the projection hint between ticks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StanleyLateral {
+    /// The control law.
+    pub stanley: Stanley,
+    hint: Option<usize>,
+}
+
+impl StanleyLateral {
+    /// The controller of `stanley`, with no hint yet.
+    pub fn new(stanley: Stanley) -> Self {
+        StanleyLateral {
+            stanley,
+            hint: None,
+        }
+    }
+}
+
+impl crate::tracking::controller::LateralController for StanleyLateral {
+    fn name(&self) -> &str {
+        "stanley"
+    }
+
+    fn reset(&mut self) {
+        self.hint = None;
+    }
+
+    fn steer(
+        &mut self,
+        reference: crate::tracking::controller::Reference<'_>,
+        state: &State,
+    ) -> crate::tracking::controller::LateralOutput {
+        let st = self.stanley.steer_hinted(reference.front, state, self.hint);
+        self.hint = Some(st.index);
+        crate::tracking::controller::LateralOutput {
+            steer: st.steer,
+            cross_track: st.cross_track,
+            heading_error: st.heading_error,
         }
     }
 }

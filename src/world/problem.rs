@@ -32,7 +32,6 @@ impl World {
             goal_heading,
             safety_radius,
             config: world.spec.planner,
-            drivable_cache: Default::default(),
         }
     }
 

@@ -1,0 +1,178 @@
+//! What an episode is asked to do and what it reports.
+
+use serde::Serialize;
+
+use crate::geometry::P;
+use crate::planning::{PlannerSpec, Solution};
+use crate::sim::Incident;
+use crate::world::World;
+
+/// What to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeConfig {
+    /// Planner (any registered or user-defined one).
+    pub planner: PlannerSpec,
+    /// Seed for the planner and the disturbances.
+    pub seed: u64,
+    /// Safety radius r_s [m].
+    pub safety_radius: f64,
+    /// Predict moving obstacles at constant velocity over this horizon [s] when checking.
+    pub predict_horizon_s: Option<f64>,
+}
+
+impl EpisodeConfig {
+    /// The world's defaults: its planner, seed and safety radius; prediction over 3 s.
+    pub fn from_world(world: &World) -> Self {
+        EpisodeConfig {
+            planner: world.spec.planner.algorithm.into(),
+            seed: world.spec.sim.seed,
+            safety_radius: world.safety_radius(),
+            predict_horizon_s: Some(3.0),
+        }
+    }
+}
+
+/// How an episode ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// Destination reached with no incident.
+    Reached,
+    /// Rapier reported contact with a vehicle or block.
+    Collision,
+    /// Rapier reported the ego over a pothole.
+    Pothole,
+    /// Rapier reported contact with a curb.
+    OffRoad,
+    /// The time limit passed.
+    Timeout,
+    /// The planner found no path.
+    NoPath,
+}
+
+impl Outcome {
+    /// Report name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Reached => "reached",
+            Outcome::Collision => "collision",
+            Outcome::Pothole => "pothole",
+            Outcome::OffRoad => "off_road",
+            Outcome::Timeout => "timeout",
+            Outcome::NoPath => "no_path",
+        }
+    }
+}
+
+/// One row of `trajectory.csv`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tick {
+    /// Time after the step [s].
+    pub t: f64,
+    /// Rear-axle x [m].
+    pub x: f64,
+    /// Rear-axle y [m].
+    pub y: f64,
+    /// Heading [rad].
+    pub heading: f64,
+    /// Speed [m/s].
+    pub speed: f64,
+    /// Actual steering angle [rad].
+    pub steer: f64,
+    /// Commanded speed [m/s].
+    pub cmd_speed: f64,
+    /// Commanded steering [rad].
+    pub cmd_steer: f64,
+    /// Signed cross-track error of the front axle to the reference (+ left) [m].
+    pub cross_track_error: f64,
+    /// Clearance of the footprint to the nearest obstacle [m].
+    pub clearance: f64,
+}
+
+/// Wall-clock figures (the only non-deterministic part of a summary).
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Timing {
+    /// Total planning wall time [ms].
+    pub planning_ms_total: f64,
+    /// Longest single plan [ms].
+    pub planning_ms_max: f64,
+    /// Median MPC tick [ms].
+    pub mpc_solve_ms_median: f64,
+    /// Longest MPC tick [ms].
+    pub mpc_solve_ms_max: f64,
+    /// Whole episode [ms].
+    pub wall_ms: f64,
+}
+
+/// The episode summary (`summary.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// World name.
+    pub world: String,
+    /// Planner name.
+    pub planner: String,
+    /// Seed.
+    pub seed: u64,
+    /// Safety radius r_s [m].
+    pub safety_radius_m: f64,
+    /// Outcome.
+    pub outcome: Outcome,
+    /// Time at which the destination was reached [s] (None unless reached).
+    pub time_to_goal_s: Option<f64>,
+    /// Simulated time [s].
+    pub sim_time_s: f64,
+    /// Largest |cross-track error| [m].
+    pub cross_track_error_max_m: f64,
+    /// RMS cross-track error [m].
+    pub cross_track_error_rms_m: f64,
+    /// 95th percentile of |cross-track error| [m].
+    pub cross_track_error_p95_m: f64,
+    /// Largest |heading error| [rad].
+    pub heading_error_max_rad: f64,
+    /// RMS heading error [rad].
+    pub heading_error_rms_rad: f64,
+    /// Smallest footprint clearance to any obstacle over the episode [m].
+    pub min_clearance_m: f64,
+    /// Incidents reported by rapier.
+    pub collisions: Vec<Incident>,
+    /// Plans made after the first.
+    pub replans: usize,
+    /// Planning calls that returned no path.
+    pub failed_plans: usize,
+    /// Plans made at the zero-margin radius w/2 because the start was invalid under r_s
+    /// (tracking error brought the car inside its margin; see [`super::ReplanPolicy`]).
+    /// Each is a counted event, never a silent change of r_s.
+    pub escape_plans: usize,
+    /// Sampling iterations over all plans.
+    pub planning_iterations: usize,
+    /// Length of the first planned (smoothed) path [m].
+    pub path_length_m: f64,
+    /// Distance the rear axle drove [m].
+    pub driven_length_m: f64,
+    /// MPC ticks that fell back to braking.
+    pub mpc_failures: u64,
+    /// Names of obstacles that caused a replan, in order.
+    pub replan_causes: Vec<String>,
+    /// Wall-clock figures.
+    pub timing: Timing,
+}
+
+/// Everything an episode produced.
+pub struct EpisodeResult {
+    /// The summary.
+    pub summary: Summary,
+    /// One row per tick.
+    pub ticks: Vec<Tick>,
+    /// The last successful plan.
+    pub last_plan: Option<Solution>,
+    /// Every reference path driven, in order.
+    pub references: Vec<Vec<P>>,
+}
+
+/// Mixes a seed and a counter into a new seed (splitmix64).
+pub fn mix(seed: u64, k: u64) -> u64 {
+    let mut z = seed ^ k.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}

@@ -1,0 +1,182 @@
+//! The shared machinery of one planning call, usable by any planner (in or outside the
+//! crate): the iteration count against a [`Termination`], the seeded RNG, tree growth toward
+//! a sampler, the start/goal pre-check, the trees kept for pictures, and the last check of
+//! the dense path before a plan is returned as solved.
+
+use std::time::Instant;
+
+use super::problem::{Problem, Target};
+use super::sampling::{self, DrivableCache, PlanRng, PpmCache, Sampler};
+use super::solution::{PlanStatus, Solution, Stats, TreeRecord};
+use super::termination::Termination;
+use super::tree::{Extend, Steering, Tree};
+use super::validity::Checker;
+use crate::geometry::P;
+use crate::vehicle::State;
+
+/// State shared by one planning call: termination, RNG, trees grown.
+pub struct Run<'a> {
+    /// The problem being solved.
+    pub problem: &'a Problem,
+    /// The tree extension of the problem (steering set, step, speed).
+    pub steering: Steering,
+    /// The plan's random generator.
+    pub rng: &'a mut PlanRng,
+    /// Iterations used so far (see the module docs of [`super`]).
+    pub iterations: usize,
+    /// The iteration limit of the termination condition (`usize::MAX` without one).
+    pub budget: usize,
+    /// When the plan must stop.
+    pub ptc: Termination,
+    /// Every tree grown, for pictures.
+    pub trees: Vec<TreeRecord>,
+    /// Node count of every tree grown.
+    pub tree_sizes: Vec<usize>,
+    /// Iterations of a first phase, when the planner has one (pRRT-Connect's obstacle-free
+    /// tree).
+    pub initial_iterations: Option<usize>,
+    ppm_cache: PpmCache,
+    drivable: &'a DrivableCache,
+    started: Instant,
+}
+
+impl<'a> Run<'a> {
+    /// A run of `problem` until `ptc` says stop; `drivable` is a cache the planner keeps
+    /// across its plans (see [`DrivableCache`]).
+    pub fn new(
+        problem: &'a Problem,
+        rng: &'a mut PlanRng,
+        ptc: &Termination,
+        drivable: &'a DrivableCache,
+    ) -> Self {
+        Run {
+            problem,
+            steering: Steering::from_problem(problem),
+            rng,
+            iterations: 0,
+            budget: ptc.iteration_limit().unwrap_or(usize::MAX),
+            ptc: ptc.clone(),
+            trees: Vec::new(),
+            tree_sizes: Vec::new(),
+            initial_iterations: None,
+            ppm_cache: PpmCache::default(),
+            drivable,
+            started: Instant::now(),
+        }
+    }
+
+    /// Whether the termination condition says stop.
+    pub fn exhausted(&self) -> bool {
+        self.ptc.should_stop(self.iterations)
+    }
+
+    /// The condition "at most `k` more iterations, within the plan's own condition".
+    pub fn within(&self, k: usize) -> Termination {
+        self.ptc
+            .clone()
+            .or(Termination::iterations(self.iterations.saturating_add(k)))
+    }
+
+    /// Statistics so far.
+    pub fn stats(&self) -> Stats {
+        Stats {
+            iterations: self.iterations,
+            tree_sizes: self.tree_sizes.clone(),
+            wall_time_s: self.started.elapsed().as_secs_f64(),
+            smoothing_fallbacks: 0,
+            initial_iterations: self.initial_iterations,
+        }
+    }
+
+    /// Keeps a grown tree for pictures.
+    pub fn record(&mut self, tree: &Tree, label: String) {
+        self.tree_sizes.push(tree.len());
+        self.trees.push(TreeRecord {
+            label,
+            reversed: tree.reversed,
+            edges: tree.edges(),
+        });
+    }
+
+    /// A sampler toward `goal` over the obstacles in `considered`: the position
+    /// probability map (`biased`, pRRT) or uniform with [`sampling::RRT_GOAL_BIAS`] (RRT).
+    pub fn sampler(&mut self, goal: P, considered: &[usize], biased: bool) -> Sampler {
+        sampling::sampler(
+            self.problem,
+            &mut self.ppm_cache,
+            self.drivable,
+            goal,
+            considered,
+            biased,
+        )
+    }
+
+    /// Grows `tree` toward `target` for at most `max_iters` iterations (and within the
+    /// plan's termination condition); returns the node that reached the target.
+    pub fn grow(
+        &mut self,
+        tree: &mut Tree,
+        checker: &Checker,
+        sampler: &Sampler,
+        target: &Target,
+        max_iters: usize,
+    ) -> Option<usize> {
+        let stop = self.within(max_iters);
+        while !stop.should_stop(self.iterations) && !tree.stuck() {
+            self.iterations += 1;
+            let sample = sampler.sample(self.rng)?;
+            if let Extend::Reached(id) = tree.extend(sample, checker, &self.steering, target) {
+                return Some(id);
+            }
+        }
+        None
+    }
+
+    /// Start and goal checks shared by every planner.
+    pub fn precheck(&self, checker: &Checker) -> Option<PlanStatus> {
+        let p = self.problem;
+        if !checker.valid(&p.start) {
+            return Some(PlanStatus::InvalidStart);
+        }
+        let g = p.goal.pos;
+        let on_road = p
+            .roads
+            .iter()
+            .any(|r| crate::geometry::convex_contains(r, &g));
+        let inside = p
+            .obstacles
+            .iter()
+            .any(|o| o.shape.signed_distance(&g) < p.margin().max(1e-6));
+        if !on_road || inside {
+            return Some(PlanStatus::InvalidGoal);
+        }
+        None
+    }
+
+    /// Ends the run without a path.
+    pub fn fail(self, status: PlanStatus) -> Solution {
+        let stats = self.stats();
+        Solution::unsolved(status, stats, self.trees)
+    }
+
+    /// Ends the run with a raw path (tree-node states) and its dense states, re-checked
+    /// with `checker`: should any dense state be invalid, the plan is not returned as
+    /// solved. Smoothing is the pipeline's next stage ([`super::simplify`]).
+    pub fn finish(self, raw: Vec<State>, dense: Vec<State>, checker: &Checker) -> Solution {
+        // Last line of defence: every planner assembles its dense path from checked pieces.
+        if !dense.iter().all(|s| checker.valid(s)) {
+            return self.fail(PlanStatus::NoPath);
+        }
+        let stats = self.stats();
+        Solution {
+            status: PlanStatus::Solved,
+            trees: self.trees,
+            raw_path: raw,
+            dense_path: dense,
+            smoothed: Vec::new(),
+            reference: None,
+            stats,
+            details: None,
+        }
+    }
+}

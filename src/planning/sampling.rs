@@ -1,0 +1,205 @@
+//! Sampling: uniform with goal bias (RRT) or the position probability map (pRRT), and the
+//! per-cell caches the maps of one plan, and of one planner's successive plans, share.
+
+use rand::RngExt;
+
+use super::ppm;
+use super::problem::Problem;
+use crate::geometry::P;
+
+/// The random generator every planner takes: seeded, portable, no global state.
+pub type PlanRng = rand::rngs::Xoshiro256PlusPlus;
+
+/// Goal bias of plain RRT: the fraction of samples drawn at the goal (OMPL's default).
+pub const RRT_GOAL_BIAS: f64 = 0.05;
+
+/// How samples are drawn.
+pub enum Sampler {
+    /// Uniform over the drivable area, with goal bias toward `goal`.
+    Uniform {
+        /// The map whose drivable cells are sampled (bias 0).
+        map: ppm::Ppm,
+        /// The goal drawn with probability `goal_bias`.
+        goal: P,
+        /// Probability of drawing the goal.
+        goal_bias: f64,
+    },
+    /// The position probability map.
+    Ppm(ppm::Ppm),
+}
+
+impl Sampler {
+    /// One sample (`None` when the map has no drivable cell).
+    pub fn sample(&self, rng: &mut PlanRng) -> Option<P> {
+        match self {
+            Sampler::Uniform {
+                map,
+                goal,
+                goal_bias,
+            } => {
+                if rng.random::<f64>() < *goal_bias {
+                    Some(*goal)
+                } else {
+                    map.sample(rng)
+                }
+            }
+            Sampler::Ppm(m) => m.sample(rng),
+        }
+    }
+}
+
+/// Per-cell PPM inputs of one planning call, by row-major cell index (`None`: not yet
+/// computed).
+#[derive(Default)]
+pub(crate) struct PpmCache {
+    /// Whether the cell centre lies on a road polygon.
+    drivable: Vec<Option<bool>>,
+    /// Per obstacle index, its signed distance at each drivable cell centre [m].
+    dist: Vec<Vec<Option<f64>>>,
+}
+
+/// Which cells of the probability-map grid lie on the road, computed by a planner's first plan
+/// and reused by its next ones, e.g. the replans of an episode (the roads and the grid do not change between them;
+/// the entry is keyed by both, so a changed grid or road set is recomputed).
+#[derive(Debug, Clone, Default)]
+pub struct DrivableCache(std::sync::OnceLock<(u64, Vec<bool>)>);
+
+impl DrivableCache {
+    /// The cached cells for `key`, if any.
+    pub fn get(&self, key: u64) -> Option<&[bool]> {
+        self.0
+            .get()
+            .filter(|(k, _)| *k == key)
+            .map(|(_, v)| v.as_slice())
+    }
+
+    /// Stores `cells` for `key` unless something is stored already.
+    pub fn offer(&self, key: u64, cells: Vec<bool>) {
+        let _ = self.0.set((key, cells));
+    }
+
+    /// The key of a grid (bounds and cell size [m]) over `roads`.
+    pub fn key(min: P, max: P, cell: f64, roads: &[Vec<P>]) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        for v in [min.x, min.y, max.x, max.y, cell] {
+            v.to_bits().hash(&mut h);
+        }
+        for r in roads {
+            r.len().hash(&mut h);
+            for q in r {
+                q.x.to_bits().hash(&mut h);
+                q.y.to_bits().hash(&mut h);
+            }
+        }
+        h.finish()
+    }
+}
+
+/// A sampler toward `goal` over the obstacles in `considered` (see [`super::Run::sampler`]).
+pub(crate) fn sampler(
+    p: &Problem,
+    cache: &mut PpmCache,
+    drivable: &DrivableCache,
+    goal: P,
+    considered: &[usize],
+    biased: bool,
+) -> Sampler {
+    let c = p.config;
+    let (min, max) = p.bounds;
+    let params = ppm::PpmParams {
+        min,
+        max,
+        cell: c.ppm_cell,
+        goal,
+        bias: if biased { c.bias } else { 0.0 },
+        sigma_m: ppm::sigma_metres(c.sigma, c.sigma_units, min, max),
+        band: c.ppm_obstacle_band,
+        factor: c.ppm_obstacle_factor,
+    };
+    // Per-cell values depend on the cell only (every map of a run has the same grid),
+    // so they are computed once per run: whether the centre is drivable, and each
+    // obstacle's signed distance at drivable centres.
+    let key = DrivableCache::key(min, max, c.ppm_cell, &p.roads);
+    if cache.drivable.is_empty()
+        && let Some(cells) = drivable.get(key)
+    {
+        cache.drivable = cells.iter().map(|&b| Some(b)).collect();
+    }
+    for &i in considered {
+        if i < p.obstacles.len() && cache.dist.len() <= i {
+            cache.dist.resize_with(i + 1, Vec::new);
+        }
+    }
+    let mut cell = |k: usize, q: &P| -> Option<f64> {
+        if cache.drivable.len() <= k {
+            cache.drivable.resize(k + 1, None);
+        }
+        let on_road = *cache.drivable[k].get_or_insert_with(|| {
+            p.roads
+                .iter()
+                .any(|r| crate::geometry::convex_contains(r, q))
+        });
+        if !on_road {
+            return None;
+        }
+        let mut d = f64::INFINITY;
+        for &i in considered {
+            let Some(o) = p.obstacles.get(i) else {
+                continue;
+            };
+            let col = &mut cache.dist[i];
+            if col.len() <= k {
+                col.resize(k + 1, None);
+            }
+            d = d.min(*col[k].get_or_insert_with(|| o.shape.signed_distance(q)));
+        }
+        Some(d)
+    };
+    let map = ppm::Ppm::build_cells(params, &mut cell);
+    if let Some(cells) = cache
+        .drivable
+        .iter()
+        .copied()
+        .collect::<Option<Vec<bool>>>()
+    {
+        drivable.offer(key, cells);
+    }
+    if biased {
+        Sampler::Ppm(map)
+    } else {
+        Sampler::Uniform {
+            map,
+            goal,
+            goal_bias: RRT_GOAL_BIAS,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn drivable_cache_answers_only_for_its_own_grid_and_roads() {
+        let roads = vec![vec![P::new(0.0, 0.0), P::new(1.0, 0.0), P::new(1.0, 1.0)]];
+        let (lo, hi) = (P::new(0.0, 0.0), P::new(10.0, 10.0));
+        let k = DrivableCache::key(lo, hi, 1.0, &roads);
+        let c = DrivableCache::default();
+        assert!(c.get(k).is_none());
+        c.offer(k, vec![true, false]);
+        assert_eq!(c.get(k), Some(&[true, false][..]));
+        // another cell size, other bounds or other roads: a different key, no answer
+        assert!(c.get(DrivableCache::key(lo, hi, 0.5, &roads)).is_none());
+        assert!(
+            c.get(DrivableCache::key(lo, P::new(10.0, 11.0), 1.0, &roads))
+                .is_none()
+        );
+        let mut moved = roads.clone();
+        moved[0][1].x = 1.5;
+        assert!(c.get(DrivableCache::key(lo, hi, 1.0, &moved)).is_none());
+        // the first entry stays
+        c.offer(k, vec![false]);
+        assert_eq!(c.get(k), Some(&[true, false][..]));
+    }
+}
