@@ -1,3 +1,7 @@
+use std::path::Path;
+
+use super::legend::nice_length;
+use super::style::MARGIN;
 use super::*;
 use crate::world::World;
 

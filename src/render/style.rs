@@ -1,0 +1,134 @@
+//! Colours, sizes and text/number formatting shared by every layer. A leaf: it uses nothing
+//! else in `render`, and every other file may use it.
+
+use crate::world::ObstacleKind;
+
+/// Length of the longer side of the world bounds in the picture [px].
+pub const MAP_PX: f64 = 900.0;
+
+/// Margin around the map [px].
+pub(super) const MARGIN: f64 = 20.0;
+/// Space above the map for the title [px].
+pub(super) const TITLE_H: f64 = 44.0;
+/// Space below the map for the scale bar [px].
+pub(super) const BOTTOM_H: f64 = 50.0;
+/// Width of the legend panel right of the map [px].
+pub(super) const LEGEND_W: f64 = 250.0;
+/// Height of one legend row [px].
+pub(super) const LEGEND_ROW: f64 = 20.0;
+/// Font size of map labels [px].
+pub(super) const LABEL_PX: f64 = 10.0;
+
+/// Colour of vehicle obstacles.
+pub(super) const VEHICLE_FILL: &str = "#3b6fd6";
+/// Colour of block obstacles.
+pub(super) const BLOCK_FILL: &str = "#8b5a2b";
+/// Colour of pothole obstacles.
+pub(super) const POTHOLE_FILL: &str = "#2b2b2b";
+/// Colour of obstacle outline points.
+pub(super) const OUTLINE_RED: &str = "#e02020";
+/// Colour of the ego vehicle.
+pub(super) const EGO_FILL: &str = "#2ca02c";
+/// Colour of the destination marker.
+pub(super) const DEST_COLOUR: &str = "#d62728";
+
+/// Escapes text for XML character data and attribute values.
+pub fn escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            // characters not allowed in XML 1.0
+            c if (c as u32) < 0x20 && !matches!(c, '\t' | '\n' | '\r') => out.push('\u{FFFD}'),
+            '\u{FFFE}' | '\u{FFFF}' => out.push('\u{FFFD}'),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// Speed colour ramp: `f` = 0 (stopped, dark blue) → 0.5 (green) → 1 (full speed, dark
+/// red), as `#rrggbb`. `f` is clamped to [0, 1]; NaN maps to 0.
+pub fn colour_ramp(f: f64) -> String {
+    // a "turbo"-like ramp, readable on grey roads
+    const STOPS: [(f64, [f64; 3]); 6] = [
+        (0.0, [48.0, 18.0, 59.0]),
+        (0.2, [70.0, 134.0, 251.0]),
+        (0.4, [26.0, 228.0, 182.0]),
+        (0.6, [162.0, 252.0, 60.0]),
+        (0.8, [251.0, 128.0, 34.0]),
+        (1.0, [122.0, 4.0, 3.0]),
+    ];
+    let f = if f.is_nan() { 0.0 } else { f.clamp(0.0, 1.0) };
+    let mut k = 0;
+    while k + 2 < STOPS.len() && f > STOPS[k + 1].0 {
+        k += 1;
+    }
+    let (f0, c0) = STOPS[k];
+    let (f1, c1) = STOPS[k + 1];
+    let u = ((f - f0) / (f1 - f0)).clamp(0.0, 1.0);
+    let ch = |i: usize| (c0[i] + (c1[i] - c0[i]) * u).round().clamp(0.0, 255.0) as u8;
+    format!("#{:02x}{:02x}{:02x}", ch(0), ch(1), ch(2))
+}
+
+/// Formats a number with at most 3 decimals, without trailing zeros.
+pub(super) fn num(v: f64) -> String {
+    if !v.is_finite() {
+        return "0".into();
+    }
+    let mut s = format!("{v:.3}");
+    if s.contains('.') {
+        while s.ends_with('0') {
+            s.pop();
+        }
+        if s.ends_with('.') {
+            s.pop();
+        }
+    }
+    if s == "-0" { "0".into() } else { s }
+}
+
+/// Turns a label into an XML id fragment.
+pub(super) fn slug(s: &str) -> String {
+    let mut out: String = s
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '-'
+            }
+        })
+        .collect();
+    while out.contains("--") {
+        out = out.replace("--", "-");
+    }
+    let t = out.trim_matches('-');
+    let t: String = t.chars().take(40).collect();
+    if t.is_empty() { "layer".into() } else { t }
+}
+
+/// Formats a positive number with at least 3 significant digits (for scales that may be
+/// far from 1).
+pub(super) fn num_sig(v: f64) -> String {
+    if !v.is_finite() {
+        return "0".into();
+    }
+    if v == 0.0 || (v.abs() >= 0.01 && v.abs() < 1e15) {
+        return num(v);
+    }
+    format!("{v:.4e}")
+}
+
+/// Obstacle element attributes for a kind: (fill, stroke).
+pub(super) fn kind_colours(kind: &ObstacleKind) -> (&'static str, &'static str) {
+    match kind {
+        ObstacleKind::Vehicle { .. } => (VEHICLE_FILL, "#1a3f8a"),
+        ObstacleKind::Block(_) => (BLOCK_FILL, "#5a3510"),
+        ObstacleKind::Pothole(_) => (POTHOLE_FILL, "#000000"),
+    }
+}
