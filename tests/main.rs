@@ -1,3 +1,4 @@
+mod architecture;
 mod episode;
 mod reliability;
 mod sim;
