@@ -10,6 +10,7 @@
 
 pub mod episode;
 pub mod geometry;
+pub mod io;
 pub mod path;
 pub mod planning;
 pub mod render;

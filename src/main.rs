@@ -1,6 +1,8 @@
 //! The `prrtc` command line: parses arguments, calls the library, maps errors to exit codes
 //! (0 success, 1 a failed plan or episode, 2 bad input).
 
+mod progress;
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -348,7 +350,7 @@ fn plan(
             kind.name(),
             sol.status.name()
         );
-        prrtc::study::figures::plan_scene(&w, &sol, &title)
+        prrtc::render::plan::plan_scene(&w, &sol, &title)
             .write(out)
             .with_context(|| format!("writing {}", out.display()))?;
     }
@@ -423,7 +425,7 @@ fn compare(
     let t0 = std::time::Instant::now();
     let (c, records) = prrtc::study::compare::compare_with_runs(&w, &problem, &kinds, runs);
     if let Some(path) = ompl_log {
-        use prrtc::study::ompl;
+        use prrtc::io::ompl;
         let info = ompl::LogInfo {
             experiment: format!("prrtc_compare_{}", w.name),
             host: ompl::host_name(),
@@ -439,7 +441,7 @@ fn compare(
             total_s: t0.elapsed().as_secs_f64(),
         };
         let text = ompl::benchmark_log(&w, &kinds, &records, problem.safety_radius, &info);
-        prrtc::study::output::write_atomic(path, text.as_bytes())?;
+        prrtc::io::atomic::write_atomic(path, text.as_bytes())?;
         eprintln!("wrote OMPL benchmark log {}", path.display());
     }
     let cl = match closed_loop {
@@ -499,7 +501,7 @@ fn study(cmd: StudyCmd) -> anyhow::Result<ExitCode> {
                     .transpose()
                     .map_err(study_err)?,
                 out: out.clone(),
-                progress: !quiet,
+                progress: (!quiet).then(progress::stderr_sink),
                 max_new_episodes: None,
             };
             let r = sweep::run_study(&opts).map_err(study_err)?;
@@ -561,8 +563,8 @@ fn run(
     cfg.safety_radius = safety_radius(&w, r)?;
     let res = episode::run_episode(&w, &cfg);
     if let Some(dir) = out {
-        prrtc::study::output::write_episode(dir, &w, &res)?;
-        prrtc::study::replay::write_replay(dir, &w, &res)?;
+        prrtc::io::output::write_episode(dir, &w, &res)?;
+        prrtc::io::replay::write_replay(dir, &w, &res)?;
     }
     let s = &res.summary;
     if json {

@@ -1,7 +1,7 @@
 //! Closed-loop episodes: planner + Stanley/MPC + rapier.
 
 use prrtc::episode::{EpisodeConfig, Outcome, run_episode};
-use prrtc::study::output;
+use prrtc::io::output;
 use prrtc::world::World;
 
 fn shipped_worlds() -> Vec<World> {

@@ -324,14 +324,15 @@ fn failed_output_write_leaves_previous_results_intact() {
     let r = prrtc::episode::run_episode(&w, &prrtc::episode::EpisodeConfig::from_world(&w));
     let dir = std::env::temp_dir().join(format!("prrtc-safe-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    prrtc::study::output::write_episode(&dir, &w, &r).unwrap();
+    prrtc::io::output::write_episode(&dir, &w, &r).unwrap();
     let before = std::fs::read(dir.join("summary.json")).unwrap();
-    // make the staging of one file fail: a directory where its temporary file would go
-    let blocker = dir.join(format!(".scene.svg.{}.tmp", std::process::id()));
-    std::fs::create_dir(&blocker).unwrap();
+    // make writing one file fail: a non-empty directory where scene.svg was
+    let blocker = dir.join("scene.svg");
+    std::fs::remove_file(&blocker).unwrap();
+    std::fs::create_dir_all(blocker.join("in-the-way")).unwrap();
     let mut r2 = r;
     r2.summary.seed = 999;
-    assert!(prrtc::study::output::write_episode(&dir, &w, &r2).is_err());
+    assert!(prrtc::io::output::write_episode(&dir, &w, &r2).is_err());
     assert_eq!(std::fs::read(dir.join("summary.json")).unwrap(), before);
     let stray: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()

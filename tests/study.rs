@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use prrtc::study::csvio::{self, EpisodeRow};
+use prrtc::io::csvio::{self, EpisodeRow};
 use prrtc::study::sweep::{self, DisturbancePreset, Shard, StudyOptions};
 use prrtc::world::{PlannerKind, World};
 
@@ -26,7 +26,7 @@ fn opts(out: &Path, jobs: usize, shard: Option<Shard>) -> StudyOptions {
         jobs,
         shard,
         out: out.to_path_buf(),
-        progress: false,
+        progress: None,
         max_new_episodes: None,
     }
 }
@@ -396,7 +396,7 @@ fn parse_ompl(text: &str) -> Result<OmplLog, String> {
 
 #[test]
 fn ompl_benchmark_log_parses_as_ompls_reader_expects() {
-    use prrtc::study::ompl;
+    use prrtc::io::ompl;
     let w = World::load(WORLD).unwrap();
     let kinds = [PlannerKind::Rrt.into(), PlannerKind::Prrtc.into()];
     let problem = w.problem_at_start();

@@ -75,7 +75,7 @@ pub struct Steering {
 
 impl Steering {
     /// From the problem's planner config and vehicle.
-    pub fn from_problem(p: &super::Problem) -> Self {
+    pub fn from_problem(p: &super::problem::Problem) -> Self {
         let n = p.config.steer_samples.max(1);
         let dmax = p.vehicle.max_steer;
         let steers = if n == 1 {

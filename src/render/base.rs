@@ -7,8 +7,8 @@ use std::fmt::Write as _;
 
 use super::Scene;
 use super::draw::{arrow_head, ok};
-use super::legend::Swatch;
 use super::obstacles::start_shapes;
+use super::style::Swatch;
 use super::style::{DEST_COLOUR, EGO_FILL, LABEL_PX, escape, num};
 use crate::geometry::{self, P, Shape};
 use crate::world::{Motion, World, WorldSpec};

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 
 use super::Scene;
 use super::draw::ok;
-use super::legend::Swatch;
+use super::style::Swatch;
 use super::style::{LABEL_PX, VEHICLE_FILL, colour_ramp, escape, kind_colours, num};
 use crate::geometry::P;
 use crate::world::World;

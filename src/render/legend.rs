@@ -1,45 +1,10 @@
 //! The legend panel, its swatches, and the metre scale bar. Uses only `mod.rs` and
-//! `style.rs`.
+//! `style.rs` (where the legend types live, since `Scene` holds them).
 
 use std::fmt::Write as _;
 
 use super::Scene;
-use super::style::{LEGEND_ROW, LEGEND_W, colour_ramp, escape, num, num_sig};
-
-/// How a legend entry's swatch looks.
-#[derive(Debug, Clone)]
-pub(super) enum Swatch {
-    /// A filled box.
-    Fill {
-        fill: String,
-        stroke: String,
-        dashed: bool,
-        opacity: f64,
-    },
-    /// A line of the given pixel width.
-    Line {
-        colour: String,
-        width_px: f64,
-        dashed: bool,
-    },
-    /// A filled dot.
-    Dot { colour: String },
-    /// A circle outline.
-    Ring { colour: String, dashed: bool },
-    /// An X.
-    Cross { colour: String },
-    /// An outlined box.
-    Box { colour: String },
-    /// A speed colour bar from 0 to `vmax` [m/s].
-    Ramp { vmax: f64 },
-}
-
-/// One legend row: a label and its swatch.
-#[derive(Debug, Clone)]
-pub(super) struct LegendEntry {
-    label: String,
-    swatch: Swatch,
-}
+use super::style::{LEGEND_ROW, LEGEND_W, LegendEntry, Swatch, colour_ramp, escape, num, num_sig};
 
 impl Scene {
     /// Appends a legend row.

@@ -32,6 +32,7 @@ mod draw;
 mod layers;
 mod legend;
 mod obstacles;
+pub mod plan;
 mod style;
 mod svg;
 
@@ -39,7 +40,7 @@ pub use style::{MAP_PX, colour_ramp, escape};
 
 use crate::geometry::P;
 use crate::world::World;
-use legend::LegendEntry;
+use style::LegendEntry;
 
 /// One appended layer: its group id and SVG body.
 #[derive(Debug, Clone)]

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 
 use super::Scene;
 use super::draw::ok;
-use super::legend::Swatch;
+use super::style::Swatch;
 use super::style::{
     BLOCK_FILL, LABEL_PX, OUTLINE_RED, POTHOLE_FILL, VEHICLE_FILL, escape, kind_colours, num,
 };

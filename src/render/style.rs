@@ -132,3 +132,38 @@ pub(super) fn kind_colours(kind: &ObstacleKind) -> (&'static str, &'static str) 
         ObstacleKind::Pothole(_) => (POTHOLE_FILL, "#000000"),
     }
 }
+
+/// How a legend entry's swatch looks.
+#[derive(Debug, Clone)]
+pub(super) enum Swatch {
+    /// A filled box.
+    Fill {
+        fill: String,
+        stroke: String,
+        dashed: bool,
+        opacity: f64,
+    },
+    /// A line of the given pixel width.
+    Line {
+        colour: String,
+        width_px: f64,
+        dashed: bool,
+    },
+    /// A filled dot.
+    Dot { colour: String },
+    /// A circle outline.
+    Ring { colour: String, dashed: bool },
+    /// An X.
+    Cross { colour: String },
+    /// An outlined box.
+    Box { colour: String },
+    /// A speed colour bar from 0 to `vmax` [m/s].
+    Ramp { vmax: f64 },
+}
+
+/// One legend row: a label and its swatch.
+#[derive(Debug, Clone)]
+pub(super) struct LegendEntry {
+    pub(super) label: String,
+    pub(super) swatch: Swatch,
+}

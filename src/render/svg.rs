@@ -2,9 +2,7 @@
 //! `mod.rs`, `style.rs` and `legend.rs`.
 
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::Path;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use super::Scene;
 use super::style::{BOTTOM_H, LEGEND_W, MARGIN, TITLE_H, escape, num, num_sig};
@@ -84,45 +82,7 @@ impl Scene {
     /// Writes the SVG to `path` atomically: into a temporary file in the same directory,
     /// flushed to disk, then renamed over `path`. On error the temporary file is removed
     /// and `path` is left as it was.
-    pub fn write(&self, path: &Path) -> std::io::Result<()> {
-        write_atomic(path, self.to_svg().as_bytes())
+    pub fn write(&self, path: &Path) -> Result<(), crate::io::atomic::OutputError> {
+        crate::io::atomic::write_atomic(path, self.to_svg().as_bytes())
     }
-}
-
-static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
-
-/// Writes `bytes` to `path` through a temporary sibling file and a rename.
-fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .ok_or_else(|| {
-            std::io::Error::new(
-                std::io::ErrorKind::InvalidInput,
-                format!("{}: not a file path", path.display()),
-            )
-        })?;
-    let tmp = dir.join(format!(
-        ".{name}.{}.{}.tmp",
-        std::process::id(),
-        TMP_COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let result = (|| {
-        let mut f = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        drop(f);
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }

@@ -2,6 +2,7 @@
 
 use serde::Serialize;
 
+pub use crate::io::ompl::RunRecord;
 use crate::planning::prrtc::Trace;
 use crate::planning::{Pipeline, PlanStatus, PlannerSpec, Problem};
 use crate::world::World;
@@ -52,23 +53,6 @@ fn mean(v: &[f64]) -> f64 {
     } else {
         v.iter().sum::<f64>() / v.len() as f64
     }
-}
-
-/// One planning run of a comparison (for per-run logs such as OMPL's).
-#[derive(Debug, Clone)]
-pub struct RunRecord {
-    /// Seed.
-    pub seed: u64,
-    /// Status.
-    pub status: PlanStatus,
-    /// Sampling iterations.
-    pub iterations: usize,
-    /// Planning wall time [s].
-    pub time_s: f64,
-    /// Smoothed path length when solved [m].
-    pub path_length_m: Option<f64>,
-    /// Nodes over all trees.
-    pub tree_nodes: usize,
 }
 
 /// Plans `runs` times (seeds 0..runs) with each planner in the world as sensed from the

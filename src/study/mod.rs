@@ -2,10 +2,8 @@
 
 pub mod closed_loop;
 pub mod compare;
-pub mod csvio;
 pub mod figures;
-pub mod ompl;
-pub mod output;
+pub mod manifest;
 pub mod plot;
-pub mod replay;
+pub mod summary;
 pub mod sweep;

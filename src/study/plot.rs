@@ -7,7 +7,8 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::sweep::{Manifest, StudyError, SummaryRow};
+use super::manifest::{Manifest, StudyError};
+use super::summary::SummaryRow;
 
 const COLOURS: [RGBColor; 6] = [
     RGBColor(0x15, 0x65, 0xc0),
@@ -186,7 +187,7 @@ pub fn safety_radius_plot(dir: &Path, m: &Manifest, s: &[SummaryRow]) -> Result<
             msg,
         })?;
     }
-    super::output::write_atomic(&svg_path, svg.as_bytes())?;
+    crate::io::atomic::write_atomic(&svg_path, svg.as_bytes())?;
     let png_path = dir.join("safety_radius.png");
     let tmp = dir.join(format!(".safety_radius.{}.tmp.png", std::process::id()));
     let res = draw(BitMapBackend::new(&tmp, size).into_drawing_area(), m, s);

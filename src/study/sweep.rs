@@ -7,258 +7,20 @@
 //! so a row depends only on (world, planner, disturbance, radius, seed index), never on the
 //! thread count, the order of completion or the shard.
 
-use std::collections::{BTreeMap, HashMap, HashSet};
-use std::io::IsTerminal;
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
-use super::csvio::{self, Appender, EpisodeRow};
-use crate::episode::{EpisodeConfig, mix, run_episode};
+pub use super::manifest::*;
+pub use super::summary::*;
+use crate::episode::{EpisodeConfig, run_episode};
+use crate::io::csvio::{self, Appender, EpisodeRow};
 use crate::planning::PlannerSpec;
-use crate::stats::percentile;
-use crate::world::{Disturbances, World};
-
-/// Why a study could not run.
-#[derive(Debug, thiserror::Error)]
-pub enum StudyError {
-    /// Bad arguments or inconsistent inputs (exit code 2).
-    #[error("{0}")]
-    Input(String),
-    /// CSV reading or writing.
-    #[error(transparent)]
-    Csv(#[from] csvio::CsvError),
-    /// Other outputs.
-    #[error(transparent)]
-    Output(#[from] super::output::OutputError),
-    /// Plotting.
-    #[error("plotting {path}: {msg}")]
-    Plot {
-        /// The file.
-        path: String,
-        /// What went wrong.
-        msg: String,
-    },
-    /// I/O.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// Cause.
-        source: std::io::Error,
-    },
-}
-
-fn io_err(path: &Path) -> impl Fn(std::io::Error) -> StudyError + '_ {
-    move |source| StudyError::Io {
-        path: path.display().to_string(),
-        source,
-    }
-}
-
-/// Disturbance presets for a study.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum DisturbancePreset {
-    /// As each world sets them.
-    World,
-    /// All off.
-    None,
-    /// steer_noise 0.02 rad, speed_noise 0.1 m/s, one-tick delay.
-    Light,
-    /// steer_noise 0.05 rad, steer_bias 0.03 rad, speed_noise 0.2 m/s, one-tick delay.
-    Heavy,
-}
-
-impl DisturbancePreset {
-    /// Parses `world`, `none`, `light` or `heavy`.
-    pub fn from_name(s: &str) -> Option<Self> {
-        Some(match s {
-            "world" => Self::World,
-            "none" => Self::None,
-            "light" => Self::Light,
-            "heavy" => Self::Heavy,
-            _ => return None,
-        })
-    }
-
-    /// Report name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::World => "world",
-            Self::None => "none",
-            Self::Light => "light",
-            Self::Heavy => "heavy",
-        }
-    }
-
-    /// The disturbances it sets (`None` for `world`: keep the world's).
-    pub fn disturbances(self) -> Option<Disturbances> {
-        match self {
-            Self::World => None,
-            Self::None => Some(Disturbances::default()),
-            Self::Light => Some(Disturbances {
-                steer_noise: 0.02,
-                speed_noise: 0.1,
-                steer_bias: 0.0,
-                delay: true,
-            }),
-            Self::Heavy => Some(Disturbances {
-                steer_noise: 0.05,
-                speed_noise: 0.2,
-                steer_bias: 0.03,
-                delay: true,
-            }),
-        }
-    }
-
-    /// Applies the preset to a world.
-    pub fn apply(self, world: &mut World) {
-        if let Some(d) = self.disturbances() {
-            world.spec.sim.disturbances = d;
-        }
-    }
-}
-
-/// Parses `START:STOP:STEP` into the radii START, START+STEP, … ≤ STOP (rounded to 1e-9 m).
-pub fn parse_radii(s: &str) -> Result<Vec<f64>, StudyError> {
-    let bad = || {
-        StudyError::Input(format!(
-            "--radius: expected START:STOP:STEP with STEP > 0 and STOP ≥ START, got {s:?}"
-        ))
-    };
-    let parts: Vec<f64> = s
-        .split(':')
-        .map(|p| p.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| bad())?;
-    match parts[..] {
-        [r] if r.is_finite() => Ok(vec![r]),
-        [a, b, st] if a.is_finite() && b.is_finite() && st.is_finite() && st > 0.0 && b >= a => {
-            let n = ((b - a) / st + 1e-9).floor() as usize + 1;
-            if n > 10_000 {
-                return Err(bad());
-            }
-            Ok((0..n)
-                .map(|i| ((a + i as f64 * st) * 1e9).round() / 1e9)
-                .collect())
-        }
-        _ => Err(bad()),
-    }
-}
-
-/// A slice `k` (1-based) of `n` of the episode set.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    /// Which slice, 1..=n.
-    pub k: usize,
-    /// How many slices.
-    pub n: usize,
-}
-
-impl Shard {
-    /// Parses `K/N` with 1 ≤ K ≤ N.
-    pub fn parse(s: &str) -> Result<Shard, StudyError> {
-        let bad = || StudyError::Input(format!("--shard: expected K/N with 1 ≤ K ≤ N, got {s:?}"));
-        let (k, n) = s.split_once('/').ok_or_else(bad)?;
-        let k: usize = k.trim().parse().map_err(|_| bad())?;
-        let n: usize = n.trim().parse().map_err(|_| bad())?;
-        if k == 0 || n == 0 || k > n {
-            return Err(bad());
-        }
-        Ok(Shard { k, n })
-    }
-
-    /// Whether episode `i` of the ordered set belongs to this slice.
-    pub fn contains(self, i: usize) -> bool {
-        i % self.n == self.k - 1
-    }
-}
-
-/// One world of a study, as recorded in `study.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct WorldEntry {
-    /// World name (the episode key and seed source).
-    pub name: String,
-    /// The file it was loaded from.
-    pub path: String,
-    /// Ego width w [m], for the r_s = w/2 and r_s = w marks.
-    pub ego_width: f64,
-}
-
-/// What a study directory holds (`study.json`): everything that fixes its episode set.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Manifest {
-    /// Format version.
-    pub version: u32,
-    /// Worlds in order.
-    pub worlds: Vec<WorldEntry>,
-    /// Radii in order [m].
-    pub radii: Vec<f64>,
-    /// Seeds per world × radius.
-    pub seeds: usize,
-    /// Planner for every world; `None`: each world's own.
-    pub planner: Option<String>,
-    /// Disturbance preset.
-    pub disturbance: DisturbancePreset,
-    /// The slice this directory holds; `None`: all of it.
-    pub shard: Option<Shard>,
-}
-
-impl Manifest {
-    /// Every episode key in order: (world index, radius index, seed index).
-    pub fn all_episodes(&self) -> Vec<(usize, usize, usize)> {
-        let mut v = Vec::new();
-        for w in 0..self.worlds.len() {
-            for r in 0..self.radii.len() {
-                for s in 0..self.seeds {
-                    v.push((w, r, s));
-                }
-            }
-        }
-        v
-    }
-
-    /// The episodes of this directory's shard, in order.
-    pub fn episodes(&self) -> Vec<(usize, usize, usize)> {
-        self.all_episodes()
-            .into_iter()
-            .enumerate()
-            .filter(|(i, _)| self.shard.is_none_or(|s| s.contains(*i)))
-            .map(|(_, e)| e)
-            .collect()
-    }
-
-    /// The key of an episode.
-    pub fn key(&self, (w, r, s): (usize, usize, usize)) -> (String, usize, usize) {
-        (self.worlds[w].name.clone(), r, s)
-    }
-
-    fn same_study(&self, other: &Manifest) -> bool {
-        Manifest {
-            shard: None,
-            ..self.clone()
-        } == Manifest {
-            shard: None,
-            ..other.clone()
-        }
-    }
-}
-
-/// FNV-1a hash of a world name: the world's part of the episode seed.
-pub fn fnv1a(s: &str) -> u64 {
-    s.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
-    })
-}
-
-/// The seed of episode (world name, radius index, seed index).
-pub fn episode_seed(world: &str, radius_index: usize, seed_index: usize) -> u64 {
-    mix(mix(fnv1a(world), radius_index as u64), seed_index as u64)
-}
+use crate::world::World;
 
 /// How to run a study.
 #[derive(Debug, Clone)]
@@ -279,8 +41,8 @@ pub struct StudyOptions {
     pub shard: Option<Shard>,
     /// Output directory.
     pub out: PathBuf,
-    /// Progress output on stderr.
-    pub progress: bool,
+    /// Where progress goes (`None`: nowhere).
+    pub progress: Option<ProgressSink>,
     /// Stop after this many new episodes (for tests of interrupted runs).
     pub max_new_episodes: Option<usize>,
 }
@@ -318,60 +80,45 @@ fn read_manifest(dir: &Path) -> Result<Option<Manifest>, StudyError> {
 
 fn write_manifest(dir: &Path, m: &Manifest) -> Result<(), StudyError> {
     let json = serde_json::to_string_pretty(m).expect("manifest serialises");
-    super::output::write_atomic(&dir.join(MANIFEST), format!("{json}\n").as_bytes())?;
+    crate::io::atomic::write_atomic(&dir.join(MANIFEST), format!("{json}\n").as_bytes())?;
     Ok(())
 }
 
-/// Progress reporting: an indicatif bar on a terminal, plain lines every ~10 % otherwise.
-struct Progress {
-    bar: Option<indicatif::ProgressBar>,
-    total: usize,
-    done: std::sync::atomic::AtomicUsize,
-    start: Instant,
-    enabled: bool,
+/// What a running study reports, through [`StudyOptions::progress`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum StudyProgress {
+    /// A line of information (what is on disk, what will run, a dropped partial row).
+    Note(String),
+    /// Episodes are about to run.
+    Started {
+        /// Episodes to run now.
+        total: usize,
+    },
+    /// One more episode finished (from any worker thread).
+    Episode {
+        /// Finished so far.
+        done: usize,
+        /// Episodes to run now.
+        total: usize,
+    },
+    /// Every episode of this run finished.
+    Finished,
 }
 
-impl Progress {
-    fn new(total: usize, enabled: bool) -> Progress {
-        let bar = (enabled && std::io::stderr().is_terminal()).then(|| {
-            let b = indicatif::ProgressBar::new(total as u64);
-            if let Ok(s) = indicatif::ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:40}] {pos}/{len} episodes, ETA {eta} {msg}",
-            ) {
-                b.set_style(s.progress_chars("=>-"));
-            }
-            b
-        });
-        Progress {
-            bar,
-            total,
-            done: 0.into(),
-            start: Instant::now(),
-            enabled,
-        }
-    }
+/// A receiver of a study's progress; the binary draws a bar, the library prints nothing.
+#[derive(Clone)]
+pub struct ProgressSink(pub Arc<dyn Fn(&StudyProgress) + Send + Sync>);
 
-    fn tick(&self) {
-        let d = self.done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-        if let Some(b) = &self.bar {
-            b.inc(1);
-        } else if self.enabled {
-            let step = (self.total / 10).max(1);
-            if d.is_multiple_of(step) || d == self.total {
-                let el = self.start.elapsed().as_secs_f64();
-                let eta = el / d as f64 * (self.total - d) as f64;
-                eprintln!(
-                    "study: {d}/{} episodes ({:.0} %), {el:.1} s elapsed, ETA {eta:.0} s",
-                    self.total,
-                    100.0 * d as f64 / self.total as f64
-                );
-            }
-        }
+impl std::fmt::Debug for ProgressSink {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ProgressSink")
     }
+}
 
-    fn finish(&self) {
-        if let Some(b) = &self.bar {
-            b.finish();
+impl ProgressSink {
+    fn send(sink: &Option<ProgressSink>, p: StudyProgress) {
+        if let Some(s) = sink {
+            (s.0)(&p);
         }
     }
 }
@@ -446,10 +193,13 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
     write_manifest(&opts.out, &manifest)?;
     let csv_path = opts.out.join(EPISODES);
     let (existing, cut) = csvio::read_episodes(&csv_path)?;
-    if cut > 0 && opts.progress {
-        eprintln!(
-            "study: dropped an incomplete last row ({cut} bytes) of {}",
-            csv_path.display()
+    if cut > 0 {
+        ProgressSink::send(
+            &opts.progress,
+            StudyProgress::Note(format!(
+                "dropped an incomplete last row ({cut} bytes) of {}",
+                csv_path.display()
+            )),
         );
     }
     let done: HashSet<(String, usize, usize)> = existing.iter().map(|r| r.key()).collect();
@@ -464,9 +214,9 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
     if let Some(m) = opts.max_new_episodes {
         todo.truncate(m);
     }
-    if opts.progress {
-        eprintln!(
-            "study: {} episodes ({} worlds × {} radii × {} seeds{}), {on_disk} on disk, {} to run",
+    {
+        let note = format!(
+            "{} episodes ({} worlds × {} radii × {} seeds{}), {on_disk} on disk, {} to run",
             set.len(),
             manifest.worlds.len(),
             manifest.radii.len(),
@@ -476,9 +226,12 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
                 .unwrap_or_default(),
             todo.len()
         );
+        ProgressSink::send(&opts.progress, StudyProgress::Note(note));
     }
     let appender = Mutex::new(Appender::open(&csv_path)?);
-    let progress = Progress::new(todo.len(), opts.progress);
+    let total = todo.len();
+    let finished = AtomicUsize::new(0);
+    ProgressSink::send(&opts.progress, StudyProgress::Started { total });
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs)
         .build()
@@ -500,11 +253,12 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
                 .lock()
                 .unwrap_or_else(|e| e.into_inner())
                 .append(&row)?;
-            progress.tick();
+            let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
+            ProgressSink::send(&opts.progress, StudyProgress::Episode { done, total });
             Ok::<(), StudyError>(())
         })
     })?;
-    progress.finish();
+    ProgressSink::send(&opts.progress, StudyProgress::Finished);
     let wall_s = start.elapsed().as_secs_f64();
     drop(appender);
     let (rows, _) = csvio::read_episodes(&csv_path)?;
@@ -518,14 +272,6 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
         table: table(&manifest, &summary),
         summary,
     })
-}
-
-fn sort_key(m: &Manifest) -> HashMap<String, usize> {
-    m.worlds
-        .iter()
-        .enumerate()
-        .map(|(i, w)| (w.name.clone(), i))
-        .collect()
 }
 
 /// Sorts rows into the study's order (world, radius, seed).
@@ -558,229 +304,12 @@ fn finalize(
         .collect();
     sort_rows(m, &mut kept);
     if kept.len() == set.len() && total_in_file == kept.len() {
-        super::output::write_atomic(&dir.join(EPISODES), &csvio::rows_text(&kept))?;
+        crate::io::atomic::write_atomic(&dir.join(EPISODES), &csvio::rows_text(&kept))?;
     }
     let summary = summarize(m, &kept);
-    super::output::write_atomic(&dir.join("summary.csv"), summary_csv(&summary).as_bytes())?;
+    crate::io::atomic::write_atomic(&dir.join("summary.csv"), summary_csv(&summary).as_bytes())?;
     super::plot::safety_radius_plot(dir, m, &summary)?;
     Ok(kept)
-}
-
-/// One row of `summary.csv`: a world × radius.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SummaryRow {
-    /// World name.
-    pub world: String,
-    /// Safety radius [m].
-    pub safety_radius_m: f64,
-    /// Episodes.
-    pub episodes: usize,
-    /// Fraction reached without incident.
-    pub success_rate: f64,
-    /// Fraction that ended in an incident (collision, pothole or off-road).
-    pub incident_rate: f64,
-    /// Wilson 95 % interval of the incident rate, low end.
-    pub incident_rate_lo95: f64,
-    /// Wilson 95 % interval of the incident rate, high end.
-    pub incident_rate_hi95: f64,
-    /// Fraction that ended in a collision.
-    pub collision_rate: f64,
-    /// Wilson 95 % interval of the collision rate, low end.
-    pub collision_rate_lo95: f64,
-    /// Wilson 95 % interval of the collision rate, high end.
-    pub collision_rate_hi95: f64,
-    /// Fraction that ended over a pothole.
-    pub pothole_rate: f64,
-    /// Fraction that ended on a curb.
-    pub off_road_rate: f64,
-    /// Fraction that timed out.
-    pub timeout_rate: f64,
-    /// Fraction that found no path.
-    pub no_path_rate: f64,
-    /// Mean over episodes of the max cross-track error [m].
-    pub cross_track_error_max_mean_m: f64,
-    /// 5th percentile over episodes of the max cross-track error [m].
-    pub cross_track_error_max_p5_m: f64,
-    /// 95th percentile over episodes of the max cross-track error [m].
-    pub cross_track_error_max_p95_m: f64,
-    /// Mean RMS cross-track error [m].
-    pub cross_track_error_rms_mean_m: f64,
-    /// Mean min clearance [m].
-    pub min_clearance_mean_m: f64,
-    /// Smallest min clearance [m].
-    pub min_clearance_min_m: f64,
-    /// Mean time to goal over reached episodes [s] (NaN when none).
-    pub time_to_goal_mean_s: f64,
-    /// Mean first-plan path length [m].
-    pub path_length_mean_m: f64,
-}
-
-/// Wilson score interval for `k` successes of `n` at 95 % (z = 1.96).
-pub fn wilson(k: usize, n: usize) -> (f64, f64) {
-    if n == 0 {
-        return (0.0, 1.0);
-    }
-    let z = 1.96f64;
-    let n_f = n as f64;
-    let p = k as f64 / n_f;
-    let den = 1.0 + z * z / n_f;
-    let c = (p + z * z / (2.0 * n_f)) / den;
-    let h = z * (p * (1.0 - p) / n_f + z * z / (4.0 * n_f * n_f)).sqrt() / den;
-    ((c - h).max(0.0), (c + h).min(1.0))
-}
-
-fn mean(v: impl Iterator<Item = f64>) -> f64 {
-    let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
-    if n == 0 { f64::NAN } else { s / n as f64 }
-}
-
-/// The per world × radius summary of sorted rows (radii with no row are left out).
-pub fn summarize(m: &Manifest, rows: &[EpisodeRow]) -> Vec<SummaryRow> {
-    let mut groups: BTreeMap<(usize, usize), Vec<&EpisodeRow>> = BTreeMap::new();
-    let wk = sort_key(m);
-    for r in rows {
-        if let Some(&w) = wk.get(&r.world) {
-            groups.entry((w, r.radius_index)).or_default().push(r);
-        }
-    }
-    groups
-        .into_iter()
-        .map(|((w, ri), g)| {
-            let n = g.len();
-            let count = |o: &str| g.iter().filter(|r| r.outcome == o).count();
-            let rate = |k: usize| k as f64 / n as f64;
-            let incidents = g.iter().filter(|r| r.is_incident()).count();
-            let collisions = count("collision");
-            let (ilo, ihi) = wilson(incidents, n);
-            let (clo, chi) = wilson(collisions, n);
-            let mut xmax: Vec<f64> = g.iter().map(|r| r.cross_track_error_max_m).collect();
-            xmax.sort_by(f64::total_cmp);
-            let clear: Vec<f64> = g
-                .iter()
-                .map(|r| r.min_clearance_m)
-                .filter(|c| *c >= 0.0)
-                .collect();
-            SummaryRow {
-                world: m.worlds[w].name.clone(),
-                safety_radius_m: m.radii.get(ri).copied().unwrap_or(g[0].safety_radius_m),
-                episodes: n,
-                success_rate: rate(
-                    g.iter()
-                        .filter(|r| r.outcome == "reached" && r.incidents == 0)
-                        .count(),
-                ),
-                incident_rate: rate(incidents),
-                incident_rate_lo95: ilo,
-                incident_rate_hi95: ihi,
-                collision_rate: rate(collisions),
-                collision_rate_lo95: clo,
-                collision_rate_hi95: chi,
-                pothole_rate: rate(count("pothole")),
-                off_road_rate: rate(count("off_road")),
-                timeout_rate: rate(count("timeout")),
-                no_path_rate: rate(count("no_path")),
-                cross_track_error_max_mean_m: mean(xmax.iter().copied()),
-                cross_track_error_max_p5_m: percentile(&xmax, 0.05),
-                cross_track_error_max_p95_m: percentile(&xmax, 0.95),
-                cross_track_error_rms_mean_m: mean(g.iter().map(|r| r.cross_track_error_rms_m)),
-                min_clearance_mean_m: mean(clear.iter().copied()),
-                min_clearance_min_m: clear.iter().copied().fold(f64::NAN, f64::min),
-                time_to_goal_mean_s: mean(g.iter().filter_map(|r| r.time_to_goal_s)),
-                path_length_mean_m: mean(g.iter().map(|r| r.path_length_m)),
-            }
-        })
-        .collect()
-}
-
-/// `summary.csv` text.
-pub fn summary_csv(rows: &[SummaryRow]) -> String {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in rows {
-        w.serialize(r).expect("serialising to memory");
-    }
-    if rows.is_empty() {
-        return String::new();
-    }
-    String::from_utf8(w.into_inner().expect("flushing to memory")).expect("CSV is UTF-8")
-}
-
-/// A zero-incident radius: (radius [m], episodes there, 95 % upper bound on the rate).
-pub type ZeroIncident = (f64, usize, f64);
-
-/// Per world: the smallest radius from which on every studied radius had zero incidents,
-/// with its episode count and the exact one-sided 95 % upper bound 1 − 0.05^(1/n) on the
-/// incident rate at that radius.
-pub fn zero_incident_radii(m: &Manifest, s: &[SummaryRow]) -> Vec<(String, Option<ZeroIncident>)> {
-    m.worlds
-        .iter()
-        .map(|w| {
-            let mine: Vec<&SummaryRow> = s.iter().filter(|r| r.world == w.name).collect();
-            let mut best = None;
-            for r in mine.iter().rev() {
-                if r.incident_rate > 0.0 {
-                    break;
-                }
-                best = Some((
-                    r.safety_radius_m,
-                    r.episodes,
-                    1.0 - 0.05f64.powf(1.0 / r.episodes as f64),
-                ));
-            }
-            (w.name.clone(), best)
-        })
-        .collect()
-}
-
-/// The printed table and zero-incident lines.
-pub fn table(m: &Manifest, s: &[SummaryRow]) -> String {
-    let mut t = format!(
-        "{:<22} {:>6} {:>5} {:>8} {:>17} {:>7} {:>7} {:>7} {:>9} {:>9} {:>8} {:>8} {:>7}\n",
-        "world",
-        "r_s_m",
-        "n",
-        "success",
-        "incidents [95%]",
-        "collis",
-        "pothole",
-        "offroad",
-        "xte_max",
-        "xte_p95",
-        "clr_mean",
-        "clr_min",
-        "ttg_s"
-    );
-    for r in s {
-        t.push_str(&format!(
-            "{:<22} {:>6.2} {:>5} {:>7.0}% {:>4.0}% [{:>3.0}–{:>3.0}%] {:>6.0}% {:>6.0}% {:>6.0}% {:>9.3} {:>9.3} {:>8.3} {:>8.3} {:>7.1}\n",
-            r.world,
-            r.safety_radius_m,
-            r.episodes,
-            r.success_rate * 100.0,
-            r.incident_rate * 100.0,
-            r.incident_rate_lo95 * 100.0,
-            r.incident_rate_hi95 * 100.0,
-            r.collision_rate * 100.0,
-            r.pothole_rate * 100.0,
-            r.off_road_rate * 100.0,
-            r.cross_track_error_max_mean_m,
-            r.cross_track_error_max_p95_m,
-            r.min_clearance_mean_m,
-            r.min_clearance_min_m,
-            r.time_to_goal_mean_s
-        ));
-    }
-    for (w, z) in zero_incident_radii(m, s) {
-        match z {
-            Some((r, n, ub)) => t.push_str(&format!(
-                "{w}: zero incidents from r_s = {r:.2} m on ({n} episodes at that radius; incident rate < {:.1} % at 95 % confidence)\n",
-                ub * 100.0
-            )),
-            None => t.push_str(&format!(
-                "{w}: incidents at the largest radius studied; no zero-incident radius\n"
-            )),
-        }
-    }
-    t
 }
 
 /// What a merge did.
@@ -843,7 +372,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, StudyError> {
     sort_rows(&manifest, &mut rows);
     std::fs::create_dir_all(out).map_err(io_err(out))?;
     write_manifest(out, &manifest)?;
-    super::output::write_atomic(&out.join(EPISODES), &csvio::rows_text(&rows))?;
+    crate::io::atomic::write_atomic(&out.join(EPISODES), &csvio::rows_text(&rows))?;
     let rows = finalize(out, &manifest, rows)?;
     let summary = summarize(&manifest, &rows);
     Ok(MergeReport {

@@ -3,7 +3,7 @@
 //! controller (pure pursuit, LQR, ...) is one file implementing one trait, handed to
 //! [`super::Tracker::with_controllers`].
 
-use super::mpc::MpcStatus;
+use super::mpc::{Mpc, MpcStatus};
 use crate::path::ReferencePath;
 use crate::vehicle::State;
 
@@ -60,5 +60,25 @@ pub trait LongitudinalController: Send {
     /// Ticks that fell back to braking so far.
     fn failures(&self) -> u64 {
         0
+    }
+}
+
+/// The MPC as the tracker's longitudinal controller.
+impl LongitudinalController for Mpc {
+    fn name(&self) -> &str {
+        "mpc"
+    }
+
+    fn speed(&mut self, path: &ReferencePath, s: f64, v: f64, s_stop: f64) -> LongitudinalOutput {
+        let out = self.solve(path, s, v, s_stop);
+        LongitudinalOutput {
+            speed: out.speed_cmd,
+            status: out.status,
+            solve_time_s: out.solve_time_s,
+        }
+    }
+
+    fn failures(&self) -> u64 {
+        Mpc::failures(self)
     }
 }

@@ -69,14 +69,6 @@ pub enum WorldError {
     },
 }
 
-/// A semantic problem before it is located in the source.
-#[derive(Debug, Clone)]
-pub(crate) struct Problem {
-    pub path: Vec<Seg>,
-    pub context: Option<String>,
-    pub message: String,
-}
-
 /// A loaded and validated world.
 #[derive(Debug, Clone)]
 pub struct World {
@@ -232,21 +224,6 @@ pub fn world_files(dir: impl AsRef<Path>) -> std::io::Result<Vec<PathBuf>> {
     }
     paths.sort();
     Ok(paths)
-}
-
-/// The CCW polygon of a road piece.
-pub fn road_polygon(r: &RoadPiece) -> Vec<P> {
-    match r {
-        RoadPiece::Rect { min, max } => vec![
-            P::new(min.0, min.1),
-            P::new(max.0, min.1),
-            P::new(max.0, max.1),
-            P::new(min.0, max.1),
-        ],
-        RoadPiece::Polygon(pts) => {
-            geometry::ccw(&pts.iter().map(|&(x, y)| P::new(x, y)).collect::<Vec<_>>())
-        }
-    }
 }
 
 impl ObstacleKind {

@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::geometry::{self, P};
 pub use crate::planning::params::{PlannerConfig, PlannerKind, SigmaUnits};
 pub use crate::tracking::params::TrackerConfig;
 use crate::vehicle::VehicleParams;
@@ -263,4 +264,19 @@ pub struct Expect {
     pub max_replans: Option<usize>,
     /// Largest allowed time to goal [s].
     pub max_time_to_goal: Option<f64>,
+}
+
+/// The CCW polygon of a road piece.
+pub fn road_polygon(r: &RoadPiece) -> Vec<P> {
+    match r {
+        RoadPiece::Rect { min, max } => vec![
+            P::new(min.0, min.1),
+            P::new(max.0, min.1),
+            P::new(max.0, max.1),
+            P::new(min.0, max.1),
+        ],
+        RoadPiece::Polygon(pts) => {
+            geometry::ccw(&pts.iter().map(|&(x, y)| P::new(x, y)).collect::<Vec<_>>())
+        }
+    }
 }

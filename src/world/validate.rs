@@ -2,8 +2,15 @@
 
 use super::locate::Seg;
 use super::schema::*;
-use super::{Problem, road_polygon};
 use crate::geometry::{self, P};
+
+/// A semantic problem before it is located in the source.
+#[derive(Debug, Clone)]
+pub(crate) struct Problem {
+    pub path: Vec<Seg>,
+    pub context: Option<String>,
+    pub message: String,
+}
 
 /// Largest coordinate magnitude accepted [m].
 pub const MAX_COORD: f64 = 1.0e7;

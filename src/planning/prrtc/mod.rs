@@ -55,6 +55,12 @@
 
 use std::sync::Arc;
 
+mod part;
+mod trace;
+
+use part::{Part, concat, find_join, seeded_join};
+pub use trace::Trace;
+
 use super::join;
 use super::params::{JOIN_HEADING_TOL, PlannerConfig};
 use super::planner::Planner;
@@ -105,42 +111,6 @@ impl Prrtc {
     }
 }
 
-/// The intermediate-goal construction of pRRT-Connect, for pictures and reports: the
-/// [`Solution::details`] of its plans.
-#[derive(Debug, Clone, Default)]
-pub struct Trace {
-    /// The first, obstacle-free pRRT path.
-    pub initial_path: Vec<P>,
-    /// Names of the hindering obstacles, in the order they were found.
-    pub hindering: Vec<String>,
-    /// Points of interest of the hindering obstacles.
-    pub points_of_interest: Vec<P>,
-    /// Safety circles (centre, radius) [m].
-    pub safety_circles: Vec<(P, f64)>,
-    /// Tangent lines (from, tangent point) [m].
-    pub tangents: Vec<(P, P)>,
-    /// Every candidate intermediate goal.
-    pub intermediate_goals: Vec<P>,
-    /// The intermediate goals that were used.
-    pub chosen_goals: Vec<P>,
-}
-
-impl Trace {
-    /// The trace of a solution; empty unless pRRT-Connect made it.
-    pub fn of(sol: &Solution) -> &Trace {
-        static EMPTY: Trace = Trace {
-            initial_path: Vec::new(),
-            hindering: Vec::new(),
-            points_of_interest: Vec::new(),
-            safety_circles: Vec::new(),
-            tangents: Vec::new(),
-            intermediate_goals: Vec::new(),
-            chosen_goals: Vec::new(),
-        };
-        sol.details::<Trace>().unwrap_or(&EMPTY)
-    }
-}
-
 /// Deepest recursion on broken parts.
 const MAX_DEPTH: usize = 8;
 /// Share of the iteration budget the intermediate-goal search may use; the rest is kept
@@ -149,30 +119,6 @@ const SEARCH_SHARE: f64 = 0.5;
 
 /// At most this many intermediate goals are tried per hindering obstacle.
 const MAX_CANDIDATES: usize = 16;
-
-/// Join candidates collision-checked per node at most.
-const JOIN_TRIES: usize = 4;
-
-/// A path part: node states and dense states, forward-driving.
-struct Part {
-    nodes: Vec<State>,
-    dense: Vec<State>,
-    /// Per node, the tree motion (steering [rad], duration [s]) that reached it; `None` for
-    /// the first node and for nodes reached by a join.
-    motions: Vec<Option<(f64, f64)>>,
-}
-
-impl Part {
-    /// The path of `tree` through node `i`.
-    fn of_tree(tree: &Tree, i: usize, checker: &Checker, steering: &Steering) -> Self {
-        let (nodes, dense) = tree.path(i, checker, steering);
-        Part {
-            nodes,
-            dense,
-            motions: tree.path_motions(i),
-        }
-    }
-}
 
 impl Planner for Prrtc {
     fn name(&self) -> &str {
@@ -652,98 +598,6 @@ fn goal_usable(g: &P, problem: &Problem) -> bool {
         .all(|o| o.shape.signed_distance(g) >= need)
 }
 
-/// Reuse of a hindered path's valid parts by the trees around the hindering obstacle.
-impl Part {
-    /// Adds to the forward tree `t` (rooted where the part starts) the part's longest
-    /// prefix whose motions are valid under `checker`.
-    fn prefix_into(&self, t: &mut Tree, checker: &Checker, steering: &Steering) {
-        let root = t.nodes()[0].state;
-        let same = |a: &State| a.x == root.x && a.y == root.y && a.heading == root.heading;
-        if !self.nodes.first().is_some_and(same) {
-            return;
-        }
-        let mut parent = 0;
-        for k in 1..self.nodes.len() {
-            let Some((steer, dt)) = self.motions[k] else {
-                break;
-            };
-            if !checker.arc_valid(&self.nodes[k - 1], steering.speed, steer, dt) {
-                break;
-            }
-            parent = t.attach(parent, self.nodes[k], steer, dt, steering);
-        }
-    }
-
-    /// A reversed tree rooted at the part's end (a state inside the destination region)
-    /// holding the part's longest suffix whose states and motions are valid under
-    /// `checker`; `None` when the end itself is invalid.
-    fn suffix_tree(&self, checker: &Checker, steering: &Steering) -> Option<Tree> {
-        let n = self.nodes.len();
-        let last = *self.nodes.last()?;
-        if n < 2 || !checker.valid(&last) {
-            return None;
-        }
-        let mut t = Tree::new(last, true);
-        let mut parent = 0;
-        for j in (0..n - 1).rev() {
-            let Some((steer, dt)) = self.motions[j + 1] else {
-                break;
-            };
-            let s = &self.nodes[j];
-            if !checker.valid(s) || !checker.arc_valid(s, steering.speed, steer, dt) {
-                break;
-            }
-            parent = t.attach(parent, *s, steer, dt, steering);
-        }
-        Some(t)
-    }
-}
-
-/// A node of `other` that node `i` of `t` can be joined to in driving order by a
-/// [`join::join`], searching within `r` [m], nearest first; at most [`JOIN_TRIES`]
-/// candidates that pass the join's length and turning bounds are collision-checked.
-fn find_join(
-    t: &Tree,
-    i: usize,
-    other: &Tree,
-    idx: &NodeIndex,
-    r: f64,
-    checkers: (&Checker, &Checker),
-    steering: &Steering,
-) -> Option<usize> {
-    let (checker, all) = checkers;
-    let s = t.nodes()[i].state;
-    let mut tries = 0;
-    for j in idx.within(P::new(s.x, s.y), r) {
-        let o = other.nodes()[j].state;
-        let (a, b) = if t.reversed { (o, s) } else { (s, o) };
-        // the join's end is on the final path whichever part is repaired later
-        if !join::plausible(&a, &b, checker, steering) || !all.valid(&b) {
-            continue;
-        }
-        if join::join(&a, &b, checker, steering).is_some() {
-            return Some(j);
-        }
-        tries += 1;
-        if tries >= JOIN_TRIES {
-            break;
-        }
-    }
-    None
-}
-
-/// The first pair (node of `t`, node of `other`) that can be joined, over every node of `t`.
-fn seeded_join(
-    t: &Tree,
-    other: &Tree,
-    idx: &NodeIndex,
-    r: f64,
-    checkers: (&Checker, &Checker),
-    steering: &Steering,
-) -> Option<(usize, usize)> {
-    (0..t.len()).find_map(|i| find_join(t, i, other, idx, r, checkers, steering).map(|j| (i, j)))
-}
-
 /// Grows `tree` for at most `max_iters` iterations, asking `join` after every added node
 /// whether it can be joined to the other tree. Returns the node that was joined (with its
 /// partner) or that reached `target` (with its partner, if any).
@@ -782,133 +636,5 @@ fn start_steer(problem: &Problem, s: &State) -> f64 {
     }
 }
 
-fn concat(mut a: Part, b: Part) -> Part {
-    // b starts where a ends (a's last node is b's first)
-    a.nodes.extend(b.nodes.into_iter().skip(1));
-    a.motions.extend(b.motions.into_iter().skip(1));
-    a.dense.extend(b.dense.into_iter().skip(1));
-    a
-}
-
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::world::World;
-
-    /// A straight westbound branch through the stopped car of `comparison.ron`.
-    fn through_the_car() -> (Problem, Part, Steering) {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
-        let problem = World::load(path).unwrap().problem_at_start();
-        let steering = Steering::from_problem(&problem);
-        let l = problem.vehicle.wheelbase;
-        let mut s = State {
-            x: -6.0,
-            y: 2.2,
-            heading: std::f64::consts::PI,
-            speed: steering.speed,
-        };
-        let mut states = vec![s];
-        let mut motions = vec![None];
-        for _ in 0..11 {
-            s = crate::vehicle::bicycle_step(&s, steering.speed, 0.0, l, steering.dt);
-            states.push(s);
-            motions.push(Some((0.0, steering.dt)));
-        }
-        let part = Part {
-            nodes: states,
-            dense: Vec::new(),
-            motions,
-        };
-        (problem, part, steering)
-    }
-
-    #[test]
-    fn a_tree_facing_the_car_is_stuck_and_stops_growing() {
-        let (problem, _, steering) = through_the_car();
-        let car = Checker::new(&problem, &[0]);
-        let free = Checker::new(&problem, &[]);
-        let root = State {
-            x: -9.0,
-            y: 2.2,
-            heading: std::f64::consts::PI,
-            speed: steering.speed,
-        };
-        let mut t = Tree::new(root, false);
-        assert!(!t.can_move(0, &car, &steering));
-        assert!(t.can_move(0, &free, &steering));
-        let target = problem.goal;
-        let mut attempts = 0;
-        while !t.stuck() {
-            attempts += 1;
-            assert!(
-                attempts <= steering.steers.len(),
-                "not stuck after {attempts}"
-            );
-            let r = t.extend(
-                P::new(-30.0, 2.2 + attempts as f64 * 0.1),
-                &car,
-                &steering,
-                &target,
-            );
-            assert_eq!(r, Extend::Trapped);
-        }
-        assert_eq!(t.len(), 1);
-        // the planner's growth loop stops at once on a stuck tree
-        let mut rng = <crate::planning::PlanRng as rand::SeedableRng>::seed_from_u64(1);
-        let ptc = Termination::from_config(&problem.config);
-        let cache = DrivableCache::default();
-        let mut run = Run::new(&problem, &mut rng, &ptc, &cache);
-        let sampler = run.sampler(target.pos, &[0], true);
-        assert_eq!(run.grow(&mut t, &car, &sampler, &target, 100), None);
-        assert_eq!(run.iterations, 0);
-    }
-
-    #[test]
-    fn seeded_start_tree_holds_exactly_the_valid_prefix() {
-        let (problem, seed, steering) = through_the_car();
-        let car = Checker::new(&problem, &[0]);
-        let mut t = Tree::new(seed.nodes[0], false);
-        seed.prefix_into(&mut t, &car, &steering);
-        let n = t.len();
-        assert!(n >= 2 && n < seed.nodes.len(), "prefix of {n} nodes");
-        for k in 1..n {
-            assert_eq!(t.nodes()[k].state, seed.nodes[k]);
-            assert_eq!(t.nodes()[k].parent, Some(k - 1));
-        }
-        // the next motion of the seed enters the car's margin
-        let (st, dt) = seed.motions[n].unwrap();
-        assert!(!car.arc_valid(&seed.nodes[n - 1], steering.speed, st, dt));
-        // without the car the whole branch is kept
-        let free = Checker::new(&problem, &[]);
-        let mut t = Tree::new(seed.nodes[0], false);
-        seed.prefix_into(&mut t, &free, &steering);
-        assert_eq!(t.len(), seed.nodes.len());
-    }
-
-    #[test]
-    fn seeded_destination_tree_drives_the_valid_suffix_forward() {
-        let (problem, seed, steering) = through_the_car();
-        let car = Checker::new(&problem, &[0]);
-        let t = seed
-            .suffix_tree(&car, &steering)
-            .expect("the seed ends past the car");
-        assert!(t.reversed);
-        let m = t.len();
-        assert!(m >= 2 && m < seed.nodes.len(), "suffix of {m} nodes");
-        // the reversed tree's path from its deepest node reproduces the seed's last m states
-        let (nodes, dense) = t.path(m - 1, &car, &steering);
-        let tail = &seed.nodes[seed.nodes.len() - m..];
-        assert_eq!(nodes.len(), m);
-        for (a, b) in nodes.iter().zip(tail) {
-            assert!((a.x - b.x).abs() < 1e-9 && (a.y - b.y).abs() < 1e-9);
-            assert!(crate::vehicle::wrap_angle(a.heading - b.heading).abs() < 1e-9);
-        }
-        assert!(dense.iter().all(|s| car.valid(s)));
-        // the state before the suffix is invalid or its motion is
-        let j = seed.nodes.len() - m - 1;
-        let (st, dt) = seed.motions[j + 1].unwrap();
-        assert!(
-            !car.valid(&seed.nodes[j]) || !car.arc_valid(&seed.nodes[j], steering.speed, st, dt)
-        );
-    }
-}
+mod tests;

@@ -14,7 +14,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::output::{OutputError, write_atomic};
+use super::atomic::{OutputError, write_atomic};
 use crate::episode::EpisodeResult;
 use crate::geometry::Shape;
 use crate::world::{Motion, World};

@@ -1,55 +1,13 @@
 //! Episode outputs: `summary.json`, `trajectory.csv`, `scene.svg`, each written atomically
 //! (a temporary file in the same directory, then a rename).
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+use super::atomic::{OutputError, write_all_atomic};
 
 use crate::episode::EpisodeResult;
 use crate::geometry::P;
 use crate::world::World;
-
-/// Why outputs could not be written.
-#[derive(Debug, thiserror::Error)]
-pub enum OutputError {
-    /// I/O on a named file.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// Cause.
-        source: std::io::Error,
-    },
-    /// JSON encoding.
-    #[error("encoding summary.json: {0}")]
-    Json(#[from] serde_json::Error),
-}
-
-/// Writes `bytes` to `path` through a temporary file and a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    let io = |source| OutputError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(io)
-}
 
 /// The trajectory as CSV text, one row per tick, fixed 6-decimal formatting.
 pub fn trajectory_csv(r: &EpisodeResult) -> String {
@@ -91,7 +49,7 @@ pub fn scene(world: &World, r: &EpisodeResult) -> crate::render::Scene {
         s.outcome.name()
     );
     let mut sc = match &r.last_plan {
-        Some(plan) => super::figures::plan_scene(world, plan, &title),
+        Some(plan) => crate::render::plan::plan_scene(world, plan, &title),
         None => {
             let mut sc = crate::render::Scene::new(world);
             sc.set_title(&title);
@@ -138,31 +96,9 @@ pub fn write_episode(dir: &Path, world: &World, r: &EpisodeResult) -> Result<(),
         source,
     })?;
     let json = serde_json::to_string_pretty(&r.summary)?;
-    let files: [(&str, Vec<u8>); 3] = [
-        ("trajectory.csv", trajectory_csv(r).into_bytes()),
-        ("scene.svg", scene(world, r).to_svg().into_bytes()),
-        ("summary.json", format!("{json}\n").into_bytes()),
-    ];
-    let mut staged: Vec<(PathBuf, PathBuf)> = Vec::new();
-    for (name, bytes) in &files {
-        let path = dir.join(name);
-        let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-        let res = (|| {
-            let mut f = std::fs::File::create(&tmp)?;
-            f.write_all(bytes)?;
-            f.sync_all()
-        })();
-        if let Err(source) = res {
-            let _ = std::fs::remove_file(&tmp);
-            for (t, _) in &staged {
-                let _ = std::fs::remove_file(t);
-            }
-            return Err(OutputError::Io { path, source });
-        }
-        staged.push((tmp, path));
-    }
-    for (tmp, path) in staged {
-        std::fs::rename(&tmp, &path).map_err(|source| OutputError::Io { path, source })?;
-    }
-    Ok(())
+    write_all_atomic(&[
+        (dir.join("trajectory.csv"), trajectory_csv(r).into_bytes()),
+        (dir.join("scene.svg"), scene(world, r).to_svg().into_bytes()),
+        (dir.join("summary.json"), format!("{json}\n").into_bytes()),
+    ])
 }

@@ -21,6 +21,12 @@ use parry2d::math::{Pose, Vector};
 use parry2d::query;
 use parry2d::shape::SharedShape;
 
+mod grid;
+mod pretest;
+
+use grid::{CandBuf, cell_of};
+use pretest::{PRETEST_ABS, PRETEST_REL, convex_distance, point_polygon_distance};
+
 use super::problem::Problem;
 use crate::geometry::{P, Shape};
 use crate::vehicle::{State, VehicleParams};
@@ -109,96 +115,6 @@ impl Geom {
     }
 }
 
-/// Slack of the pre-test [m]: far more than the f32 rounding of parry's geometry.
-const PRETEST_ABS: f64 = 1e-3;
-/// Relative slack of the pre-test: parry's GJK stops once its upper bound is within
-/// √(10·ε_f32) ≈ 1.1e-3 of the distance, so parry may report up to that much more.
-const PRETEST_REL: f64 = 1e-2;
-/// Whether every pre-test decision is cross-checked against parry (debug builds).
-const VERIFY_PRETEST: bool = cfg!(debug_assertions);
-
-fn sub(a: &[f64; 2], b: &[f64; 2]) -> [f64; 2] {
-    [a[0] - b[0], a[1] - b[1]]
-}
-
-/// Squared distance from `p` to the segment `a`–`b`.
-fn point_segment_distance_sq(p: &[f64; 2], a: &[f64; 2], b: &[f64; 2]) -> f64 {
-    let ab = sub(b, a);
-    let ap = sub(p, a);
-    let l2 = ab[0] * ab[0] + ab[1] * ab[1];
-    let t = if l2 > 0.0 {
-        ((ap[0] * ab[0] + ap[1] * ab[1]) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let d = [ap[0] - t * ab[0], ap[1] - t * ab[1]];
-    d[0] * d[0] + d[1] * d[1]
-}
-
-/// Distance from `p` to the convex polygon `poly` (0 inside).
-fn point_polygon_distance(p: &[f64; 2], poly: &[[f64; 2]]) -> f64 {
-    if convex_overlap(&[*p], poly) {
-        return 0.0;
-    }
-    edges(poly)
-        .map(|(a, b)| point_segment_distance_sq(p, &a, &b))
-        .fold(f64::INFINITY, f64::min)
-        .sqrt()
-}
-
-/// Whether two convex point sets (polygons, segments or points; vertices in order) overlap:
-/// no edge normal of either separates them.
-fn convex_overlap(a: &[[f64; 2]], b: &[[f64; 2]]) -> bool {
-    fn separated(axes_of: &[[f64; 2]], a: &[[f64; 2]], b: &[[f64; 2]]) -> bool {
-        let n = axes_of.len();
-        if n < 2 {
-            return false;
-        }
-        let edges = if n == 2 { 1 } else { n };
-        (0..edges).any(|i| {
-            let e = sub(&axes_of[(i + 1) % n], &axes_of[i]);
-            let ax = [-e[1], e[0]];
-            let proj = |pts: &[[f64; 2]]| {
-                pts.iter()
-                    .map(|p| p[0] * ax[0] + p[1] * ax[1])
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                        (lo.min(v), hi.max(v))
-                    })
-            };
-            let (a0, a1) = proj(a);
-            let (b0, b1) = proj(b);
-            a1 < b0 || b1 < a0
-        })
-    }
-    !separated(a, a, b) && !separated(b, a, b)
-}
-
-/// The edges of a convex point set in order (one for a segment).
-fn edges(v: &[[f64; 2]]) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
-    let n = v.len();
-    let m = if n == 2 { 1 } else { n };
-    (0..m).map(move |i| (v[i], v[(i + 1) % n]))
-}
-
-/// Distance between two convex point sets in order (0 when they overlap).
-fn convex_distance(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
-    if convex_overlap(a, b) {
-        return 0.0;
-    }
-    let mut d = f64::INFINITY;
-    for (p, q) in edges(b) {
-        for c in a {
-            d = d.min(point_segment_distance_sq(c, &p, &q));
-        }
-    }
-    for (p, q) in edges(a) {
-        for c in b {
-            d = d.min(point_segment_distance_sq(c, &p, &q));
-        }
-    }
-    d.sqrt()
-}
-
 impl Entry {
     fn new(shape: SharedShape, pose: Pose, hit: Hit, margin: f32) -> Self {
         let geom = Geom::of(&shape, &pose);
@@ -231,6 +147,9 @@ pub struct Checker {
     resolution: f64,
     /// Extra clearance required at checked states, half the resolution [m].
     pad: f32,
+    /// Cross-check every pre-test decision against parry (debug builds, and
+    /// [`Checker::verifying`]).
+    verify_pretest: bool,
 }
 
 impl Checker {
@@ -315,6 +234,7 @@ impl Checker {
             ),
             resolution: resolution.max(1e-3),
             pad: (resolution.max(1e-3) / 2.0) as f32,
+            verify_pretest: cfg!(debug_assertions),
         }
     }
 
@@ -394,7 +314,7 @@ impl Checker {
             let thr = e.margin + self.pad;
             let bad = match self.pretest(e, &rect, rlo, rhi, thr as f64) {
                 Some(b) => {
-                    if VERIFY_PRETEST {
+                    if self.verify_pretest {
                         assert_eq!(b, self.parry_bad(&pose(), e, thr), "pre-test disagrees");
                     }
                     b
@@ -443,6 +363,14 @@ impl Checker {
         } else {
             None
         }
+    }
+
+    /// This checker with every pre-test decision cross-checked against parry: a query
+    /// panics where the f64 pre-test and parry disagree (always on in debug builds; the
+    /// release-build test suite turns it on with this).
+    pub fn verifying(mut self) -> Self {
+        self.verify_pretest = true;
+        self
     }
 
     /// Whether the footprint at `s` is valid.
@@ -647,90 +575,6 @@ impl Iterator for ArcStates {
 
 impl ExactSizeIterator for ArcStates {}
 
-/// Candidate entry indices: on the stack while few (the usual case), else on the heap.
-struct CandBuf {
-    len: usize,
-    stack: [u32; CandBuf::STACK],
-    heap: Option<Vec<u32>>,
-}
-
-impl CandBuf {
-    const STACK: usize = 48;
-
-    fn new() -> Self {
-        CandBuf {
-            len: 0,
-            stack: [0; CandBuf::STACK],
-            heap: None,
-        }
-    }
-
-    fn clear(&mut self) {
-        self.len = 0;
-        self.heap = None;
-    }
-
-    fn extend_from_slice(&mut self, v: &[u32]) {
-        match &mut self.heap {
-            Some(h) => h.extend_from_slice(v),
-            None if self.len + v.len() <= Self::STACK => {
-                self.stack[self.len..self.len + v.len()].copy_from_slice(v);
-                self.len += v.len();
-            }
-            None => {
-                let mut h = self.stack[..self.len].to_vec();
-                h.extend_from_slice(v);
-                self.heap = Some(h);
-            }
-        }
-    }
-
-    /// Sorts and removes duplicates (as `sort_unstable` + `dedup`).
-    fn sort_dedup(&mut self) {
-        match &mut self.heap {
-            Some(h) => {
-                h.sort_unstable();
-                h.dedup();
-            }
-            None => {
-                let s = &mut self.stack[..self.len];
-                s.sort_unstable();
-                let mut w = 0;
-                for r in 0..s.len() {
-                    if w == 0 || s[r] != s[w - 1] {
-                        s[w] = s[r];
-                        w += 1;
-                    }
-                }
-                self.len = w;
-            }
-        }
-    }
-
-    fn as_slice(&self) -> &[u32] {
-        match &self.heap {
-            Some(h) => h,
-            None => &self.stack[..self.len],
-        }
-    }
-}
-
-fn cell_of(lo: P, cell: f64, nx: usize, ny: usize, x: f64, y: f64) -> (usize, usize) {
-    let i = ((x - lo.x) / cell).floor();
-    let j = ((y - lo.y) / cell).floor();
-    let ci = if i.is_finite() {
-        i.clamp(0.0, (nx - 1) as f64)
-    } else {
-        0.0
-    };
-    let cj = if j.is_finite() {
-        j.clamp(0.0, (ny - 1) as f64)
-    } else {
-        0.0
-    };
-    (ci as usize, cj as usize)
-}
-
 /// Converts a world shape to a parry shape and pose relative to `origin`.
 pub fn to_parry(shape: &Shape, origin: P) -> Option<(SharedShape, Pose)> {
     match shape {
@@ -752,3 +596,6 @@ pub fn to_parry(shape: &Shape, origin: P) -> Option<(SharedShape, Pose)> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests;

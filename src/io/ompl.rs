@@ -31,10 +31,26 @@
 
 use std::fmt::Write as _;
 
-use super::compare::RunRecord;
 use crate::planning::PlanStatus;
 use crate::planning::PlannerSpec;
 use crate::world::World;
+
+/// One planning run of a comparison (for per-run logs such as OMPL's).
+#[derive(Debug, Clone)]
+pub struct RunRecord {
+    /// Seed.
+    pub seed: u64,
+    /// Status.
+    pub status: PlanStatus,
+    /// Sampling iterations.
+    pub iterations: usize,
+    /// Planning wall time [s].
+    pub time_s: f64,
+    /// Smoothed path length when solved [m].
+    pub path_length_m: Option<f64>,
+    /// Nodes over all trees.
+    pub tree_nodes: usize,
+}
 
 /// OMPL's `PlannerStatus` strings, in enum order.
 pub const STATUS_ENUM: [&str; 10] = [

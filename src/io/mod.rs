@@ -1,0 +1,12 @@
+//! The output layer: one atomic write ([`atomic`]) under every file prrtc writes — an
+//! episode's `summary.json`, `trajectory.csv` and `scene.svg` ([`output`]), its replay page
+//! ([`replay`]), a study's `episodes.csv` ([`csvio`]) and the OMPL benchmark log
+//! ([`ompl`]). A new output format is one file here, fed by an episode's
+//! [`EpisodeResult`](crate::episode::EpisodeResult) or an
+//! [`Observer`](crate::episode::Observer).
+
+pub mod atomic;
+pub mod csvio;
+pub mod ompl;
+pub mod output;
+pub mod replay;

@@ -1,0 +1,119 @@
+//! Tests of the parent module.
+
+use super::*;
+use crate::world::World;
+
+/// A straight westbound branch through the stopped car of `comparison.ron`.
+fn through_the_car() -> (Problem, Part, Steering) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
+    let problem = World::load(path).unwrap().problem_at_start();
+    let steering = Steering::from_problem(&problem);
+    let l = problem.vehicle.wheelbase;
+    let mut s = State {
+        x: -6.0,
+        y: 2.2,
+        heading: std::f64::consts::PI,
+        speed: steering.speed,
+    };
+    let mut states = vec![s];
+    let mut motions = vec![None];
+    for _ in 0..11 {
+        s = crate::vehicle::bicycle_step(&s, steering.speed, 0.0, l, steering.dt);
+        states.push(s);
+        motions.push(Some((0.0, steering.dt)));
+    }
+    let part = Part {
+        nodes: states,
+        dense: Vec::new(),
+        motions,
+    };
+    (problem, part, steering)
+}
+
+#[test]
+fn a_tree_facing_the_car_is_stuck_and_stops_growing() {
+    let (problem, _, steering) = through_the_car();
+    let car = Checker::new(&problem, &[0]);
+    let free = Checker::new(&problem, &[]);
+    let root = State {
+        x: -9.0,
+        y: 2.2,
+        heading: std::f64::consts::PI,
+        speed: steering.speed,
+    };
+    let mut t = Tree::new(root, false);
+    assert!(!t.can_move(0, &car, &steering));
+    assert!(t.can_move(0, &free, &steering));
+    let target = problem.goal;
+    let mut attempts = 0;
+    while !t.stuck() {
+        attempts += 1;
+        assert!(
+            attempts <= steering.steers.len(),
+            "not stuck after {attempts}"
+        );
+        let r = t.extend(
+            P::new(-30.0, 2.2 + attempts as f64 * 0.1),
+            &car,
+            &steering,
+            &target,
+        );
+        assert_eq!(r, Extend::Trapped);
+    }
+    assert_eq!(t.len(), 1);
+    // the planner's growth loop stops at once on a stuck tree
+    let mut rng = <crate::planning::PlanRng as rand::SeedableRng>::seed_from_u64(1);
+    let ptc = Termination::from_config(&problem.config);
+    let cache = DrivableCache::default();
+    let mut run = Run::new(&problem, &mut rng, &ptc, &cache);
+    let sampler = run.sampler(target.pos, &[0], true);
+    assert_eq!(run.grow(&mut t, &car, &sampler, &target, 100), None);
+    assert_eq!(run.iterations, 0);
+}
+
+#[test]
+fn seeded_start_tree_holds_exactly_the_valid_prefix() {
+    let (problem, seed, steering) = through_the_car();
+    let car = Checker::new(&problem, &[0]);
+    let mut t = Tree::new(seed.nodes[0], false);
+    seed.prefix_into(&mut t, &car, &steering);
+    let n = t.len();
+    assert!(n >= 2 && n < seed.nodes.len(), "prefix of {n} nodes");
+    for k in 1..n {
+        assert_eq!(t.nodes()[k].state, seed.nodes[k]);
+        assert_eq!(t.nodes()[k].parent, Some(k - 1));
+    }
+    // the next motion of the seed enters the car's margin
+    let (st, dt) = seed.motions[n].unwrap();
+    assert!(!car.arc_valid(&seed.nodes[n - 1], steering.speed, st, dt));
+    // without the car the whole branch is kept
+    let free = Checker::new(&problem, &[]);
+    let mut t = Tree::new(seed.nodes[0], false);
+    seed.prefix_into(&mut t, &free, &steering);
+    assert_eq!(t.len(), seed.nodes.len());
+}
+
+#[test]
+fn seeded_destination_tree_drives_the_valid_suffix_forward() {
+    let (problem, seed, steering) = through_the_car();
+    let car = Checker::new(&problem, &[0]);
+    let t = seed
+        .suffix_tree(&car, &steering)
+        .expect("the seed ends past the car");
+    assert!(t.reversed);
+    let m = t.len();
+    assert!(m >= 2 && m < seed.nodes.len(), "suffix of {m} nodes");
+    // the reversed tree's path from its deepest node reproduces the seed's last m states
+    let (nodes, dense) = t.path(m - 1, &car, &steering);
+    let tail = &seed.nodes[seed.nodes.len() - m..];
+    assert_eq!(nodes.len(), m);
+    for (a, b) in nodes.iter().zip(tail) {
+        assert!((a.x - b.x).abs() < 1e-9 && (a.y - b.y).abs() < 1e-9);
+        assert!(crate::vehicle::wrap_angle(a.heading - b.heading).abs() < 1e-9);
+    }
+    assert!(dense.iter().all(|s| car.valid(s)));
+    // the state before the suffix is invalid or its motion is
+    let j = seed.nodes.len() - m - 1;
+    let (st, dt) = seed.motions[j + 1].unwrap();
+    assert!(!car.valid(&seed.nodes[j]) || !car.arc_valid(&seed.nodes[j], steering.speed, st, dt));
+}
