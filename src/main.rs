@@ -587,6 +587,14 @@ fn run(
             out.map(|d| format!(", outputs in {}", d.display()))
                 .unwrap_or_default()
         );
+        if s.escape_plans > 0 {
+            println!(
+                "note: {} plan(s) were made at the escape radius w/2 = {:.2} m because the car's start was invalid under r_s {:.2} m (summary.json: escape_plans)",
+                s.escape_plans,
+                w.spec.ego.width / 2.0,
+                s.safety_radius_m
+            );
+        }
     }
     let mut ok = s.outcome == Outcome::Reached && s.collisions.is_empty();
     if check {

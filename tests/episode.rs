@@ -186,3 +186,36 @@ fn outputs_are_written_complete() {
     assert!(leftovers.is_empty());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn an_invalid_start_under_r_s_is_a_counted_escape_never_a_silent_one() {
+    use prrtc::episode::{DefaultPolicy, Episode};
+    let w = World::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/comparison.ron"
+    ))
+    .unwrap();
+    // r_s = 100 m: every start is inside the margin of the road's obstacles
+    let cfg = EpisodeConfig {
+        safety_radius: 100.0,
+        ..EpisodeConfig::from_world(&w)
+    };
+    let r = run_episode(&w, &cfg);
+    assert!(r.summary.escape_plans >= 1, "{:?}", r.summary);
+    assert_eq!(r.summary.safety_radius_m, 100.0);
+    let json = serde_json::to_value(&r.summary).unwrap();
+    assert_eq!(json["escape_plans"], r.summary.escape_plans);
+    // the same episode with escapes forbidden by the policy: the plans fail, none escapes
+    let mut ep = Episode::new(&w, &cfg).unwrap();
+    ep.set_policy(Box::new(DefaultPolicy {
+        escape_at_zero_margin: false,
+        ..DefaultPolicy::default()
+    }));
+    let r = ep.run();
+    assert_eq!(r.summary.outcome, Outcome::NoPath);
+    assert_eq!(r.summary.escape_plans, 0);
+    assert!(r.summary.failed_plans >= 3);
+    // at the world's own radius nothing escapes
+    let r = run_episode(&w, &EpisodeConfig::from_world(&w));
+    assert_eq!(r.summary.escape_plans, 0);
+}

@@ -1,5 +1,6 @@
 mod architecture;
 mod episode;
+mod plugins;
 mod reliability;
 mod sim;
 mod study;

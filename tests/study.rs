@@ -79,6 +79,7 @@ fn small_study_writes_consistent_csvs_and_plots() {
             "off_road_rate",
             "timeout_rate",
             "no_path_rate",
+            "escape_rate",
             "incident_rate_lo95",
             "incident_rate_hi95",
         ] {
@@ -89,6 +90,8 @@ fn small_study_writes_consistent_csvs_and_plots() {
         assert_eq!(mine.len(), 3);
         let inc = mine.iter().filter(|e| e.is_incident()).count() as f64 / 3.0;
         assert_eq!(col(rec, "incident_rate"), inc);
+        let esc = mine.iter().filter(|e| e.escape_plans > 0).count() as f64 / 3.0;
+        assert_eq!(col(rec, "escape_rate"), esc);
         let ok = mine.iter().filter(|e| e.outcome == "reached").count() as f64 / 3.0;
         assert_eq!(col(rec, "success_rate"), ok);
         let xmax = mine.iter().map(|e| e.cross_track_error_max_m).sum::<f64>() / 3.0;

@@ -76,6 +76,9 @@ pub struct EpisodeRow {
     pub replans: usize,
     /// Planning calls that found no path.
     pub failed_plans: usize,
+    /// Plans made at the zero-margin escape radius w/2 because the start was invalid under
+    /// r_s (see `episode::ReplanPolicy`).
+    pub escape_plans: usize,
     /// Sampling iterations over all plans.
     pub planning_iterations: usize,
     /// Length of the first plan [m].
@@ -120,6 +123,7 @@ pub const HEADER: &[&str] = &[
     "incident_list",
     "replans",
     "failed_plans",
+    "escape_plans",
     "planning_iterations",
     "path_length_m",
     "driven_length_m",
@@ -174,6 +178,7 @@ impl EpisodeRow {
             incident_list,
             replans: s.replans,
             failed_plans: s.failed_plans,
+            escape_plans: s.escape_plans,
             planning_iterations: s.planning_iterations,
             path_length_m: s.path_length_m,
             driven_length_m: s.driven_length_m,

@@ -40,6 +40,9 @@ pub struct SummaryRow {
     pub timeout_rate: f64,
     /// Fraction that found no path.
     pub no_path_rate: f64,
+    /// Share of episodes that planned at least once at the escape radius w/2 (their start
+    /// was invalid under r_s; see `episode::ReplanPolicy`).
+    pub escape_rate: f64,
     /// Mean over episodes of the max cross-track error [m].
     pub cross_track_error_max_mean_m: f64,
     /// 5th percentile over episodes of the max cross-track error [m].
@@ -122,6 +125,7 @@ pub fn summarize(m: &Manifest, rows: &[EpisodeRow]) -> Vec<SummaryRow> {
                 off_road_rate: rate(count("off_road")),
                 timeout_rate: rate(count("timeout")),
                 no_path_rate: rate(count("no_path")),
+                escape_rate: rate(g.iter().filter(|r| r.escape_plans > 0).count()),
                 cross_track_error_max_mean_m: mean(xmax.iter().copied()),
                 cross_track_error_max_p5_m: percentile(&xmax, 0.05),
                 cross_track_error_max_p95_m: percentile(&xmax, 0.95),
@@ -177,7 +181,7 @@ pub fn zero_incident_radii(m: &Manifest, s: &[SummaryRow]) -> Vec<(String, Optio
 /// The printed table and zero-incident lines.
 pub fn table(m: &Manifest, s: &[SummaryRow]) -> String {
     let mut t = format!(
-        "{:<22} {:>6} {:>5} {:>8} {:>17} {:>7} {:>7} {:>7} {:>9} {:>9} {:>8} {:>8} {:>7}\n",
+        "{:<22} {:>6} {:>5} {:>8} {:>17} {:>7} {:>7} {:>7} {:>9} {:>9} {:>8} {:>8} {:>7} {:>7}\n",
         "world",
         "r_s_m",
         "n",
@@ -190,11 +194,12 @@ pub fn table(m: &Manifest, s: &[SummaryRow]) -> String {
         "xte_p95",
         "clr_mean",
         "clr_min",
-        "ttg_s"
+        "ttg_s",
+        "escape"
     );
     for r in s {
         t.push_str(&format!(
-            "{:<22} {:>6.2} {:>5} {:>7.0}% {:>4.0}% [{:>3.0}–{:>3.0}%] {:>6.0}% {:>6.0}% {:>6.0}% {:>9.3} {:>9.3} {:>8.3} {:>8.3} {:>7.1}\n",
+            "{:<22} {:>6.2} {:>5} {:>7.0}% {:>4.0}% [{:>3.0}–{:>3.0}%] {:>6.0}% {:>6.0}% {:>6.0}% {:>9.3} {:>9.3} {:>8.3} {:>8.3} {:>7.1} {:>6.0}%\n",
             r.world,
             r.safety_radius_m,
             r.episodes,
@@ -209,7 +214,8 @@ pub fn table(m: &Manifest, s: &[SummaryRow]) -> String {
             r.cross_track_error_max_p95_m,
             r.min_clearance_mean_m,
             r.min_clearance_min_m,
-            r.time_to_goal_mean_s
+            r.time_to_goal_mean_s,
+            r.escape_rate * 100.0
         ));
     }
     for (w, z) in zero_incident_radii(m, s) {

@@ -1,0 +1,253 @@
+//! A planner and a lateral controller written outside the crate run wherever the built-in
+//! ones do: in a plan, an episode, a comparison and a study.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use prrtc::episode::{Episode, EpisodeConfig, Observer, Outcome, PlanEvent, TickEvent};
+use prrtc::geometry::P;
+use prrtc::planning::validity::Checker;
+use prrtc::planning::{
+    DrivableCache, PlanRng, PlanStatus, Planner, PlannerSpec, Problem, Registry, Run, Solution,
+    Termination, polyline_states,
+};
+use prrtc::tracking::{LateralController, LateralOutput, Mpc, Reference, Tracker};
+use prrtc::vehicle::State;
+use prrtc::world::World;
+
+/// Drives straight from the start to the destination, or says there is no path.
+struct StraightLine {
+    drivable: DrivableCache,
+    /// Node spacing of the raw path [m].
+    spacing: f64,
+}
+
+impl Planner for StraightLine {
+    fn name(&self) -> &str {
+        "straight-line"
+    }
+
+    fn solve(&mut self, problem: &Problem, ptc: &Termination, rng: &mut PlanRng) -> Solution {
+        let mut run = Run::new(problem, rng, ptc, &self.drivable);
+        let checker = Checker::all(problem);
+        if let Some(status) = run.precheck(&checker) {
+            return run.fail(status);
+        }
+        run.iterations += 1;
+        let (a, b) = (P::new(problem.start.x, problem.start.y), problem.goal.pos);
+        let n = ((b - a).norm() / self.spacing).ceil().max(1.0) as usize;
+        let heading = (b.y - a.y).atan2(b.x - a.x);
+        let raw: Vec<State> = (0..=n)
+            .map(|k| {
+                let p = a + (b - a) * (k as f64 / n as f64);
+                State {
+                    x: p.x,
+                    y: p.y,
+                    heading,
+                    speed: run.steering.speed,
+                }
+            })
+            .collect();
+        let pts: Vec<P> = raw.iter().map(|s| P::new(s.x, s.y)).collect();
+        let dense = polyline_states(&pts, run.steering.speed, &checker);
+        if dense.iter().all(|s| checker.valid(s)) {
+            run.finish(raw, dense, &checker)
+        } else {
+            run.fail(PlanStatus::NoPath)
+        }
+    }
+
+    fn clear(&mut self) {
+        self.drivable = DrivableCache::default();
+    }
+}
+
+fn straight_line() -> PlannerSpec {
+    PlannerSpec::new("straight-line", |_config| {
+        Box::new(StraightLine {
+            drivable: DrivableCache::default(),
+            spacing: 2.0,
+        }) as Box<dyn Planner>
+    })
+}
+
+/// A straight two-lane road; with `blocked`, a parked van on the ego's line.
+fn road(blocked: bool) -> String {
+    let van = if blocked {
+        r#"(name: "van", kind: Vehicle(length: 5.0, width: 2.0), pose: (x: 30.0, y: 2.0, heading: 0.0))"#
+    } else {
+        ""
+    };
+    format!(
+        "(name: \"straight_road\",
+          bounds: (min: (0.0, -8.0), max: (70.0, 8.0)),
+          roads: [Rect(min: (0.0, -4.0), max: (70.0, 4.0))],
+          start: (x: 5.0, y: 2.0, heading: 0.0),
+          destination: (x: 60.0, y: 2.0, heading: 0.0, tolerance: 1.5),
+          obstacles: [{van}])"
+    )
+}
+
+#[test]
+fn an_external_planner_plans_drives_compares_and_runs_a_study() {
+    let w = World::from_ron_str(&road(false)).unwrap();
+    let spec = straight_line();
+    // registered by name like a built-in one
+    let mut registry = Registry::builtin();
+    registry.register(spec.clone()).unwrap();
+    assert!(registry.names().contains(&"straight-line"));
+    let spec = registry.resolve("straight-line").unwrap();
+
+    // a plan
+    let sol = prrtc::planning::plan(&spec, &w.problem_at_start(), 0);
+    assert_eq!(sol.status, PlanStatus::Solved);
+    assert_eq!(sol.stats.iterations, 1);
+    assert!(sol.reference.is_some(), "the pipeline smoothed it");
+    assert!(
+        (sol.path_length() - 55.0).abs() < 0.5,
+        "{}",
+        sol.path_length()
+    );
+
+    // an episode
+    let cfg = EpisodeConfig {
+        planner: spec.clone(),
+        ..EpisodeConfig::from_world(&w)
+    };
+    let r = prrtc::episode::run_episode(&w, &cfg);
+    assert_eq!(r.summary.outcome, Outcome::Reached, "{:?}", r.summary);
+    assert_eq!(r.summary.planner, "straight-line");
+    assert_eq!(r.summary.planning_iterations, 1);
+
+    // a comparison, beside a built-in planner
+    let planners = [spec.clone(), prrtc::planning::PlannerKind::Prrt.into()];
+    let c = prrtc::study::compare::compare(&w, &w.problem_at_start(), &planners, 3);
+    assert_eq!(c.planners[0].planner, "straight-line");
+    assert_eq!(c.planners[0].success_rate, 1.0);
+    assert_eq!(c.planners[0].mean_iterations, 1.0);
+    assert!(c.planners[1].mean_iterations > 1.0);
+
+    // a study
+    let dir = std::env::temp_dir().join(format!("prrtc-plugin-study-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let world_file = dir.join("straight_road.ron");
+    std::fs::write(&world_file, road(false)).unwrap();
+    let opts = prrtc::study::sweep::StudyOptions {
+        worlds: vec![world_file],
+        radii: vec![0.9, 1.8],
+        seeds: 2,
+        planner: Some(spec),
+        disturbance: prrtc::study::sweep::DisturbancePreset::None,
+        jobs: 1,
+        shard: None,
+        out: dir.join("study"),
+        progress: None,
+        max_new_episodes: None,
+    };
+    let report = prrtc::study::sweep::run_study(&opts).unwrap();
+    assert_eq!(report.ran, 4);
+    let csv = std::fs::read_to_string(dir.join("study/episodes.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 4);
+    assert!(
+        rows.iter()
+            .all(|r| r.contains(",straight-line,") && r.contains(",reached,"))
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn an_external_planner_that_finds_no_path_ends_the_episode_as_no_path() {
+    let w = World::from_ron_str(&road(true)).unwrap();
+    let spec = straight_line();
+    let sol = prrtc::planning::plan(&spec, &w.problem_at_start(), 0);
+    assert_eq!(sol.status, PlanStatus::NoPath);
+    let cfg = EpisodeConfig {
+        planner: spec,
+        ..EpisodeConfig::from_world(&w)
+    };
+    let r = prrtc::episode::run_episode(&w, &cfg);
+    assert_eq!(r.summary.outcome, Outcome::NoPath);
+    assert!(r.summary.failed_plans >= 1);
+}
+
+/// Pure pursuit on the rear-axle path: steer toward the point `lookahead` metres ahead.
+struct PurePursuit {
+    lookahead: f64,
+    wheelbase: f64,
+    max_steer: f64,
+    calls: Arc<AtomicUsize>,
+}
+
+impl LateralController for PurePursuit {
+    fn name(&self) -> &str {
+        "pure-pursuit"
+    }
+
+    fn steer(&mut self, reference: Reference<'_>, state: &State) -> LateralOutput {
+        self.calls.fetch_add(1, Ordering::Relaxed);
+        let path = reference.rear;
+        let proj = path.project(P::new(state.x, state.y), None);
+        let (goal, _, _) = path.sample(proj.s + self.lookahead);
+        let alpha = (goal.y - state.y).atan2(goal.x - state.x) - state.heading;
+        let alpha = alpha.sin().atan2(alpha.cos());
+        let ld = (goal - P::new(state.x, state.y)).norm().max(1e-3);
+        let steer = (2.0 * self.wheelbase * alpha.sin() / ld).atan();
+        LateralOutput {
+            steer: steer.clamp(-self.max_steer, self.max_steer),
+            cross_track: proj.cross_track,
+            heading_error: proj.heading_error_for(state.heading),
+        }
+    }
+}
+
+/// Counts what the loop reports.
+#[derive(Default)]
+struct Counts {
+    plans: Arc<AtomicUsize>,
+    ticks: Arc<AtomicUsize>,
+}
+
+impl Observer for Counts {
+    fn on_plan(&mut self, _e: &PlanEvent<'_>) {
+        self.plans.fetch_add(1, Ordering::Relaxed);
+    }
+
+    fn on_tick(&mut self, _e: &TickEvent<'_>) {
+        self.ticks.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
+#[test]
+fn an_external_lateral_controller_drives_an_episode_and_observers_see_it() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
+    let w = World::load(path).unwrap();
+    let v = w.spec.ego;
+    let calls = Arc::new(AtomicUsize::new(0));
+    let pp = PurePursuit {
+        lookahead: 4.0,
+        wheelbase: v.wheelbase,
+        max_steer: v.max_steer,
+        calls: Arc::clone(&calls),
+    };
+    let mpc = Mpc::new(&w.spec.tracker, &v, w.spec.sim.dt).unwrap();
+    let tracker = Tracker::with_controllers(Box::new(pp), Box::new(mpc), &v, w.spec.sim.dt);
+    assert_eq!(tracker.lateral().name(), "pure-pursuit");
+    let cfg = EpisodeConfig::from_world(&w);
+    let mut episode = Episode::with_tracker(&w, &cfg, tracker);
+    let counts = Counts::default();
+    let (plans, ticks) = (Arc::clone(&counts.plans), Arc::clone(&counts.ticks));
+    episode.add_observer(Box::new(counts));
+    let r = episode.run();
+    let s = &r.summary;
+    assert_eq!(s.outcome, Outcome::Reached, "{s:?}");
+    assert!(s.collisions.is_empty());
+    // the controller steered every tick, and the observer saw every plan and tick
+    assert_eq!(calls.load(Ordering::Relaxed), r.ticks.len());
+    assert_eq!(ticks.load(Ordering::Relaxed), r.ticks.len());
+    assert_eq!(plans.load(Ordering::Relaxed), s.replans + 1);
+    // a different controller drives a different trajectory than Stanley
+    let stanley = prrtc::episode::run_episode(&w, &cfg);
+    assert_ne!(stanley.ticks, r.ticks);
+}
