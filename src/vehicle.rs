@@ -104,22 +104,48 @@ pub struct State {
 pub fn bicycle_step(s: &State, v: f64, delta: f64, wheelbase: f64, dt: f64) -> State {
     let kappa = delta.tan() / wheelbase;
     let d = v * dt;
-    let dpsi = kappa * d;
-    let (x, y) = if dpsi.abs() < 1e-9 {
-        (s.x + d * s.heading.cos(), s.y + d * s.heading.sin())
+    arc_step(s, v, kappa, d, kappa * d, None).0
+}
+
+/// The one integrator of the kinematic bicycle, shared by the vehicle model
+/// ([`bicycle_step`]) and the planner's tree arcs: one step of length `d` = v·dt [m] along
+/// the arc of curvature `kappa` [1/m], turning by `dpsi` = κ·d [rad], at speed `v` [m/s].
+/// `sc` is `s.heading.sin_cos()` when the caller knows it; the returned pair is the new
+/// heading's sine and cosine when they came for free (wrapping left the heading's bits
+/// unchanged), so a caller stepping along one arc computes one sin/cos per step.
+pub fn arc_step(
+    s: &State,
+    v: f64,
+    kappa: f64,
+    d: f64,
+    dpsi: f64,
+    sc: Option<(f64, f64)>,
+) -> (State, Option<(f64, f64)>) {
+    let (sh, ch) = sc.unwrap_or_else(|| s.heading.sin_cos());
+    let raw = s.heading + dpsi;
+    let heading = wrap_angle(raw);
+    let same = heading.to_bits() == raw.to_bits();
+    let (x, y, sc) = if dpsi.abs() < 1e-9 {
+        let sc = (heading.to_bits() == s.heading.to_bits()).then_some((sh, ch));
+        (s.x + d * ch, s.y + d * sh, sc)
     } else {
         let r = 1.0 / kappa;
+        let (s2, c2) = raw.sin_cos();
         (
-            s.x + r * ((s.heading + dpsi).sin() - s.heading.sin()),
-            s.y - r * ((s.heading + dpsi).cos() - s.heading.cos()),
+            s.x + r * (s2 - sh),
+            s.y - r * (c2 - ch),
+            same.then_some((s2, c2)),
         )
     };
-    State {
-        x,
-        y,
-        heading: wrap_angle(s.heading + dpsi),
-        speed: v,
-    }
+    (
+        State {
+            x,
+            y,
+            heading,
+            speed: v,
+        },
+        sc,
+    )
 }
 
 /// Wraps an angle to (−π, π] [rad].

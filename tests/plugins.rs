@@ -251,3 +251,57 @@ fn an_external_lateral_controller_drives_an_episode_and_observers_see_it() {
     let stanley = prrtc::episode::run_episode(&w, &cfg);
     assert_ne!(stanley.ticks, r.ticks);
 }
+
+#[test]
+fn an_injected_state_constraint_is_respected_by_every_planner_and_the_smoother() {
+    use prrtc::planning::validity::{Constraint, Hit, StateValidityChecker};
+    let w = World::from_ron_str(&road(false)).unwrap();
+    // keep the rear axle in the right half of the road, and out of a box at x 30..32 on
+    // the left half
+    let keep = |s: &State| s.y >= 0.3 && !(s.y < 1.5 && (30.0..32.0).contains(&s.x));
+    let mut problem = w.problem_at_start();
+    problem.constraint = Some(Constraint::new(keep));
+    let checker = Checker::all(&problem);
+    let outside = State {
+        x: 10.0,
+        y: 0.0,
+        heading: 0.0,
+        speed: 0.0,
+    };
+    assert_eq!(
+        StateValidityChecker::hit(&checker, &outside),
+        Some(Hit::Constraint)
+    );
+    for kind in prrtc::planning::PlannerKind::ALL {
+        for seed in 0..3 {
+            let sol = prrtc::planning::plan(kind, &problem, seed);
+            assert_eq!(sol.status, PlanStatus::Solved, "{kind:?} seed {seed}");
+            assert!(sol.dense_path.iter().all(keep), "{kind:?} seed {seed}");
+            // the smoothed path, re-checked at 4× the resolution, keeps it too
+            let fine = prrtc::planning::validity::Checker::with_resolution(
+                &problem,
+                &[],
+                problem.config.check_resolution / 4.0,
+            );
+            let states = polyline_states(&sol.smoothed, 1.0, &fine);
+            assert!(states.iter().all(keep), "{kind:?} seed {seed}: smoothed");
+        }
+    }
+    // a constraint the start violates is an invalid start, one that walls the road off
+    // leaves no path
+    let mut p = w.problem_at_start();
+    p.constraint = Some(Constraint::new(|s: &State| s.x > 6.0));
+    assert_eq!(
+        prrtc::planning::plan(straight_line(), &p, 0).status,
+        PlanStatus::InvalidStart
+    );
+    let mut p = w.problem_at_start();
+    p.config.max_iterations = 300;
+    p.constraint = Some(Constraint::new(|s: &State| !(30.0..31.0).contains(&s.x)));
+    for kind in prrtc::planning::PlannerKind::ALL {
+        assert_eq!(
+            prrtc::planning::plan(kind, &p, 0).status,
+            PlanStatus::NoPath
+        );
+    }
+}

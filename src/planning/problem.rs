@@ -76,6 +76,9 @@ pub struct Problem {
     pub safety_radius: f64,
     /// Planner parameters (budgets, steering, PPM).
     pub config: PlannerConfig,
+    /// A state constraint the caller injects (OMPL's StateValidityChecker): every
+    /// planner's checker consults it after the geometric checks.
+    pub constraint: Option<super::validity::traits::Constraint>,
 }
 
 impl Problem {

@@ -32,6 +32,7 @@ impl World {
             goal_heading,
             safety_radius,
             config: world.spec.planner,
+            constraint: None,
         }
     }
 

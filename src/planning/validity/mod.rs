@@ -23,6 +23,9 @@ use parry2d::shape::SharedShape;
 
 mod grid;
 mod pretest;
+pub mod traits;
+
+pub use traits::{Constraint, Hit, MotionValidator, StateValidityChecker};
 
 use grid::{CandBuf, cell_of};
 use pretest::{PRETEST_ABS, PRETEST_REL, convex_distance, point_polygon_distance};
@@ -30,17 +33,6 @@ use pretest::{PRETEST_ABS, PRETEST_REL, convex_distance, point_polygon_distance}
 use super::problem::Problem;
 use crate::geometry::{P, Shape};
 use crate::vehicle::{State, VehicleParams};
-
-/// What a footprint hit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Hit {
-    /// Obstacle with this index in `Problem::obstacles`.
-    Obstacle(usize),
-    /// A curb (road edge).
-    Curb,
-    /// The map bounds.
-    Bounds,
-}
 
 struct Entry {
     shape: SharedShape,
@@ -150,6 +142,8 @@ pub struct Checker {
     /// Cross-check every pre-test decision against parry (debug builds, and
     /// [`Checker::verifying`]).
     verify_pretest: bool,
+    /// The problem's injected constraint, if any.
+    constraint: Option<Constraint>,
 }
 
 impl Checker {
@@ -235,6 +229,7 @@ impl Checker {
             resolution: resolution.max(1e-3),
             pad: (resolution.max(1e-3) / 2.0) as f32,
             verify_pretest: cfg!(debug_assertions),
+            constraint: problem.constraint.clone(),
         }
     }
 
@@ -325,7 +320,10 @@ impl Checker {
                 return Some(e.hit);
             }
         }
-        None
+        match &self.constraint {
+            Some(c) if !c.holds(s) => Some(Hit::Constraint),
+            _ => None,
+        }
     }
 
     /// parry's verdict: whether the footprint at `pose` comes closer than `thr` to `e`.
@@ -517,8 +515,8 @@ impl Checker {
     }
 }
 
-/// Dense states along a bicycle arc ([`Checker::arc_iter`]): each is exactly
-/// `bicycle_step` of the previous one, with `tan δ` computed once per arc and the sine and
+/// Dense states along a bicycle arc ([`Checker::arc_iter`]): each is
+/// [`crate::vehicle::arc_step`] (the integrator `bicycle_step` uses) of the previous one, with `tan δ` computed once per arc and the sine and
 /// cosine of a heading reused from the step that produced it whenever wrapping left that
 /// heading bit-for-bit unchanged.
 pub(crate) struct ArcStates {
@@ -540,30 +538,9 @@ impl Iterator for ArcStates {
             return None;
         }
         self.left -= 1;
-        let s = self.s;
-        let (sh, ch) = self.sc.unwrap_or_else(|| s.heading.sin_cos());
-        let (d, dpsi) = (self.d, self.dpsi);
-        let raw = s.heading + dpsi;
-        let heading = crate::vehicle::wrap_angle(raw);
-        let same = heading.to_bits() == raw.to_bits();
-        let (x, y, sc) = if dpsi.abs() < 1e-9 {
-            let sc = (heading.to_bits() == s.heading.to_bits()).then_some((sh, ch));
-            (s.x + d * ch, s.y + d * sh, sc)
-        } else {
-            let r = 1.0 / self.kappa;
-            let (s2, c2) = raw.sin_cos();
-            (
-                s.x + r * (s2 - sh),
-                s.y - r * (c2 - ch),
-                same.then_some((s2, c2)),
-            )
-        };
-        self.s = State {
-            x,
-            y,
-            heading,
-            speed: self.v,
-        };
+        let (s, sc) =
+            crate::vehicle::arc_step(&self.s, self.v, self.kappa, self.d, self.dpsi, self.sc);
+        self.s = s;
         self.sc = sc;
         Some((self.s, sc))
     }
@@ -594,6 +571,18 @@ pub fn to_parry(shape: &Shape, origin: P) -> Option<(SharedShape, Pose)> {
                 Pose::translation((c.x - origin.x) as f32, (c.y - origin.y) as f32),
             ))
         }
+    }
+}
+
+impl StateValidityChecker for Checker {
+    fn hit(&self, s: &State) -> Option<Hit> {
+        Checker::hit(self, s)
+    }
+}
+
+impl MotionValidator for Checker {
+    fn first_invalid(&self, states: &[State]) -> Option<(usize, Hit)> {
+        self.first_hit(states)
     }
 }
 

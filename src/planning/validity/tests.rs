@@ -48,3 +48,35 @@ fn pretest_agrees_with_parry_on_every_shipped_world() {
         "{invalid} of {queries} invalid"
     );
 }
+
+/// Tree arcs and the vehicle model share one integrator: the checker's dense arc states are
+/// bit for bit the chained `bicycle_step` of the simulator's model.
+#[test]
+fn arc_states_are_chained_bicycle_steps_bit_for_bit() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/open_field.ron");
+    let world = crate::world::World::load(path).unwrap();
+    let problem = world.problem_at_start();
+    let checker = Checker::all(&problem);
+    let l = problem.vehicle.wheelbase;
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(3);
+    for _ in 0..200 {
+        let from = State {
+            x: rng.random_range(-20.0..20.0),
+            y: rng.random_range(-20.0..20.0),
+            heading: rng.random_range(-3.2..3.2),
+            speed: 0.0,
+        };
+        let (v, dt) = (rng.random_range(-4.0..4.0), 0.4);
+        let steer = [0.0, 1e-12, 0.3, -0.6][rng.random_range(0..4)];
+        let arc = checker.arc_states(&from, v, steer, dt);
+        let n = arc.len();
+        let mut s = from;
+        for a in &arc {
+            s = crate::vehicle::bicycle_step(&s, v, steer, l, dt / n as f64);
+            assert_eq!(
+                (s.x.to_bits(), s.y.to_bits(), s.heading.to_bits()),
+                (a.x.to_bits(), a.y.to_bits(), a.heading.to_bits())
+            );
+        }
+    }
+}
