@@ -323,8 +323,7 @@ fn safety_radius(world: &World, r: Option<f64>) -> anyhow::Result<f64> {
 fn render(world: &Path, output: &Path) -> anyhow::Result<ExitCode> {
     let w = load(world)?;
     let scene = prrtc::render::Scene::new(&w);
-    scene
-        .write(output)
+    prrtc::io::atomic::write_atomic(output, scene.to_svg().as_bytes())
         .with_context(|| format!("writing {}", output.display()))?;
     println!("wrote {}", output.display());
     Ok(ExitCode::SUCCESS)
@@ -350,8 +349,8 @@ fn plan(
             kind.name(),
             sol.status.name()
         );
-        prrtc::render::plan::plan_scene(&w, &sol, &title)
-            .write(out)
+        let scene = prrtc::render::plan::plan_scene(&w, &sol, &title);
+        prrtc::io::atomic::write_atomic(out, scene.to_svg().as_bytes())
             .with_context(|| format!("writing {}", out.display()))?;
     }
     let length = sol.path_length();

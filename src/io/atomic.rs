@@ -126,8 +126,17 @@ mod tests {
             "nothing of a failed group is renamed into place"
         );
         assert!(write_atomic(Path::new("/"), b"x").is_err());
-        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
-        assert_eq!(left.len(), 1, "only a.txt: no temporary file left");
+        // writing onto a non-empty directory fails and removes the temporary file
+        let sub = dir.join("sub");
+        std::fs::create_dir(&sub).unwrap();
+        std::fs::write(sub.join("keep"), "k").unwrap();
+        assert!(write_atomic(&sub, b"x").is_err());
+        let mut left: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["a.txt", "sub"], "no temporary file left");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -3,7 +3,8 @@
 //! The renderer knows only plain geometry ([`P`] points in world metres), so any module can
 //! feed it: build a [`Scene`] from a [`World`] (the base layer: bounds, roads, curbs,
 //! obstacles, outline points, ego start, destination, legend and scale bar), append layers
-//! in drawing order, then call [`Scene::to_svg`] or [`Scene::write`].
+//! in drawing order, then call [`Scene::to_svg`] (and write it with
+//! [`crate::io::atomic::write_atomic`]; the renderer itself writes no files).
 //!
 //! The picture is drawn to scale: a world length of `d` metres is `d × px_per_m()` pixels in
 //! the SVG, the world's y axis points up (the map group flips y in its transform), and the
@@ -14,7 +15,8 @@
 //! let world = prrtc::world::World::load("worlds/one_lane_left_turn.ron").unwrap();
 //! let mut scene = prrtc::render::Scene::new(&world);
 //! scene.path(&[P::new(2.0, -24.0), P::new(-24.0, 2.0)], "straight line", "#e0218a", 0.1, true);
-//! scene.write(std::path::Path::new("/tmp/scene.svg")).unwrap();
+//! let svg = scene.to_svg();
+//! prrtc::io::atomic::write_atomic(std::path::Path::new("/tmp/scene.svg"), svg.as_bytes()).unwrap();
 //! ```
 //!
 //! Coordinates are written relative to the lower-left corner of the world bounds with

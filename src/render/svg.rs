@@ -2,7 +2,6 @@
 //! `mod.rs`, `style.rs` and `legend.rs`.
 
 use std::fmt::Write as _;
-use std::path::Path;
 
 use super::Scene;
 use super::style::{BOTTOM_H, LEGEND_W, MARGIN, TITLE_H, escape, num, num_sig};
@@ -77,12 +76,5 @@ impl Scene {
         out.push_str(&self.scale_bar_svg(MARGIN, TITLE_H + mh + 16.0));
         out.push_str("</svg>\n");
         out
-    }
-
-    /// Writes the SVG to `path` atomically: into a temporary file in the same directory,
-    /// flushed to disk, then renamed over `path`. On error the temporary file is removed
-    /// and `path` is left as it was.
-    pub fn write(&self, path: &Path) -> Result<(), crate::io::atomic::OutputError> {
-        crate::io::atomic::write_atomic(path, self.to_svg().as_bytes())
     }
 }

@@ -1,4 +1,3 @@
-use std::path::Path;
 
 use super::legend::nice_length;
 use super::style::MARGIN;
@@ -256,39 +255,6 @@ fn degenerate_inputs_do_not_panic() {
 }
 
 #[test]
-fn write_is_atomic_and_leaves_no_temp_file() {
-    let dir = std::env::temp_dir().join(format!("prrtc-render-test-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let w = world(MINIMAL);
-    let scene = Scene::new(&w);
-    let path = dir.join("scene.svg");
-    std::fs::write(&path, "old").unwrap();
-    scene.write(&path).unwrap();
-    assert_eq!(std::fs::read_to_string(&path).unwrap(), scene.to_svg());
-    let names: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    assert_eq!(names, vec!["scene.svg".to_string()]);
-    // a failing write (directory missing) leaves nothing behind and reports the error
-    let bad = dir.join("missing").join("x.svg");
-    assert!(scene.write(&bad).is_err());
-    // writing onto a directory fails and removes the temp file
-    let sub = dir.join("sub");
-    std::fs::create_dir(&sub).unwrap();
-    std::fs::write(sub.join("keep"), "k").unwrap();
-    assert!(scene.write(&sub).is_err());
-    let mut names: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    assert_eq!(names, vec!["scene.svg".to_string(), "sub".to_string()]);
-    std::fs::remove_dir_all(&dir).unwrap();
-}
-
-#[test]
 fn colour_ramp_is_hex_and_monotone_in_ends() {
     for k in 0..=20 {
         let c = colour_ramp(k as f64 / 20.0);
@@ -390,7 +356,7 @@ fn render_left_turn_world() {
         "incidents",
         "#d62728",
     );
-    scene.write(Path::new("/tmp/scene.svg")).unwrap();
+    std::fs::write("/tmp/scene.svg", scene.to_svg()).unwrap();
 }
 
 #[test]
@@ -399,5 +365,5 @@ fn render_minimal_world() {
     let w = world(MINIMAL);
     let mut scene = Scene::new(&w);
     scene.obstacles_at(&w, 5.0);
-    scene.write(Path::new("/tmp/scene_minimal.svg")).unwrap();
+    std::fs::write("/tmp/scene_minimal.svg", scene.to_svg()).unwrap();
 }
