@@ -1,4 +1,3 @@
-
 use super::legend::nice_length;
 use super::style::MARGIN;
 use super::*;
