@@ -27,10 +27,15 @@ impl Planner for StraightLine {
         "straight-line"
     }
 
-    fn solve(&mut self, problem: &Problem, ptc: &Termination, rng: &mut PlanRng) -> Solution {
+    fn solve(
+        &mut self,
+        problem: &Problem,
+        checker: &Checker,
+        ptc: &Termination,
+        rng: &mut PlanRng,
+    ) -> Solution {
         let mut run = Run::new(problem, rng, ptc, &self.drivable);
-        let checker = Checker::all(problem);
-        if let Some(status) = run.precheck(&checker) {
+        if let Some(status) = run.precheck(checker) {
             return run.fail(status);
         }
         run.iterations += 1;
@@ -49,9 +54,9 @@ impl Planner for StraightLine {
             })
             .collect();
         let pts: Vec<P> = raw.iter().map(|s| P::new(s.x, s.y)).collect();
-        let dense = polyline_states(&pts, run.steering.speed, &checker);
+        let dense = polyline_states(&pts, run.steering.speed, checker);
         if dense.iter().all(|s| checker.valid(s)) {
-            run.finish(raw, dense, &checker)
+            run.finish(raw, dense, checker)
         } else {
             run.fail(PlanStatus::NoPath)
         }

@@ -10,6 +10,7 @@ use super::sampling::PlanRng;
 use super::simplify::{PathSimplifier, PiecewiseBezier};
 use super::solution::Solution;
 use super::termination::Termination;
+use super::validity::Checker;
 
 /// A planner and the simplifier after it; keeps the planner's state across plans (e.g. the
 /// replans of one episode).
@@ -54,8 +55,9 @@ impl Pipeline {
         let t0 = Instant::now();
         let mut rng = <PlanRng as rand::SeedableRng>::seed_from_u64(seed);
         self.planner.setup(problem);
-        let mut sol = self.planner.solve(problem, ptc, &mut rng);
-        self.simplifier.simplify(problem, &mut sol);
+        let checker = Checker::all(problem);
+        let mut sol = self.planner.solve(problem, &checker, ptc, &mut rng);
+        self.simplifier.simplify(problem, &checker, &mut sol);
         // the plan's wall time includes smoothing and the reference path
         sol.stats.wall_time_s = t0.elapsed().as_secs_f64();
         sol

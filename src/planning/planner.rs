@@ -4,6 +4,7 @@ use super::problem::Problem;
 use super::sampling::PlanRng;
 use super::solution::Solution;
 use super::termination::Termination;
+use super::validity::Checker;
 
 /// A planning algorithm.
 ///
@@ -22,8 +23,17 @@ pub trait Planner: Send {
     fn name(&self) -> &str;
     /// Prepares for `problem` (the default does nothing).
     fn setup(&mut self, _problem: &Problem) {}
-    /// Plans until a path is found or `ptc` says stop.
-    fn solve(&mut self, problem: &Problem, ptc: &Termination, rng: &mut PlanRng) -> Solution;
+    /// Plans until a path is found or `ptc` says stop. `checker` is the problem's validity
+    /// (every obstacle, the curbs, the bounds and the problem's constraint), built once by
+    /// the caller and used again by the path simplifier's re-check; a planner that needs a
+    /// subset of the obstacles takes a view of it ([`Checker::considering`]).
+    fn solve(
+        &mut self,
+        problem: &Problem,
+        checker: &Checker,
+        ptc: &Termination,
+        rng: &mut PlanRng,
+    ) -> Solution;
     /// Forgets every cached state (the default does nothing).
     fn clear(&mut self) {}
 }

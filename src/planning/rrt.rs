@@ -67,24 +67,29 @@ impl Planner for Rrt {
         if self.prob() { "prrt" } else { "rrt" }
     }
 
-    fn solve(&mut self, problem: &Problem, ptc: &Termination, rng: &mut PlanRng) -> Solution {
+    fn solve(
+        &mut self,
+        problem: &Problem,
+        checker: &Checker,
+        ptc: &Termination,
+        rng: &mut PlanRng,
+    ) -> Solution {
         let prob = self.prob();
         let name = self.name().to_string();
         let mut run = Run::new(problem, rng, ptc, &self.drivable);
-        let checker = Checker::all(problem);
         let all: Vec<usize> = (0..problem.obstacles.len()).collect();
-        if let Some(s) = run.precheck(&checker) {
+        if let Some(s) = run.precheck(checker) {
             return run.fail(s);
         }
         let sampler = run.sampler(problem.goal.pos, &all, prob);
         let mut tree = Tree::with_steer(problem.start, false, problem.start_steer);
         let budget = run.budget;
-        let reached = run.grow(&mut tree, &checker, &sampler, &problem.goal, budget);
+        let reached = run.grow(&mut tree, checker, &sampler, &problem.goal, budget);
         run.record(&tree, format!("{name} start→destination"));
         match reached {
             Some(id) => {
-                let (raw, dense) = tree.path(id, &checker, &run.steering);
-                run.finish(raw, dense, &checker)
+                let (raw, dense) = tree.path(id, checker, &run.steering);
+                run.finish(raw, dense, checker)
             }
             None => run.fail(PlanStatus::NoPath),
         }

@@ -72,12 +72,17 @@ impl Planner for RrtConnect {
         self.drivable = DrivableCache::default();
     }
 
-    fn solve(&mut self, problem: &Problem, ptc: &Termination, rng: &mut PlanRng) -> Solution {
+    fn solve(
+        &mut self,
+        problem: &Problem,
+        checker: &Checker,
+        ptc: &Termination,
+        rng: &mut PlanRng,
+    ) -> Solution {
         let params = self.params;
         let mut run = Run::new(problem, rng, ptc, &self.drivable);
-        let checker = Checker::all(problem);
         let all: Vec<usize> = (0..problem.obstacles.len()).collect();
-        if let Some(s) = run.precheck(&checker) {
+        if let Some(s) = run.precheck(checker) {
             return run.fail(s);
         }
         if !checker.valid(&problem.goal_state()) {
@@ -100,18 +105,18 @@ impl Planner for RrtConnect {
                 (&mut bwd, &mut fwd)
             };
             let goal_t = if forward_turn { problem.goal } else { nowhere };
-            match a.extend(sample, &checker, &run.steering, &goal_t) {
+            match a.extend(sample, checker, &run.steering, &goal_t) {
                 Extend::Trapped => {}
                 Extend::Reached(id) => {
                     // the forward tree landed in the destination disc
-                    let (raw, dense) = fwd.path(id, &checker, &run.steering);
+                    let (raw, dense) = fwd.path(id, checker, &run.steering);
                     run.record(&fwd, "rrt-connect start".into());
                     run.record(&bwd, "rrt-connect destination".into());
-                    return run.finish(raw, dense, &checker);
+                    return run.finish(raw, dense, checker);
                 }
                 Extend::Advanced(new) => {
                     let ns = a.nodes()[new].state;
-                    if let Some(j) = connect(&mut run, &params, b, &ns, &checker) {
+                    if let Some(j) = connect(&mut run, &params, b, &ns, checker) {
                         found = Some(if forward_turn { (new, j) } else { (j, new) });
                         break;
                     }
@@ -124,13 +129,13 @@ impl Planner for RrtConnect {
         let Some((i, j)) = found else {
             return run.fail(PlanStatus::NoPath);
         };
-        let (mut raw, mut dense) = fwd.path(i, &checker, &run.steering);
-        let (raw2, dense2) = bwd.path(j, &checker, &run.steering);
+        let (mut raw, mut dense) = fwd.path(i, checker, &run.steering);
+        let (raw2, dense2) = bwd.path(j, checker, &run.steering);
         // the join found by `connect` (deterministic, so it is found again)
         let join = raw
             .last()
             .zip(raw2.first())
-            .and_then(|(a, b)| join::join_or_straight(a, b, &checker, &run.steering));
+            .and_then(|(a, b)| join::join_or_straight(a, b, checker, &run.steering));
         let Some(join) = join else {
             return run.fail(PlanStatus::NoPath);
         };
@@ -138,7 +143,7 @@ impl Planner for RrtConnect {
         raw.extend(join.nodes);
         raw.extend(raw2.into_iter().skip(1));
         dense.extend(dense2.into_iter().skip(1));
-        run.finish(raw, dense, &checker)
+        run.finish(raw, dense, checker)
     }
 }
 

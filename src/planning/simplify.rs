@@ -16,8 +16,9 @@ pub trait PathSimplifier: Send + Sync {
     /// Name, for reports.
     fn name(&self) -> &str;
     /// Fills `smoothed` and `reference` of a solved `solution` (and its
-    /// `stats.smoothing_fallbacks`); leaves an unsolved one as it is.
-    fn simplify(&self, problem: &Problem, solution: &mut Solution);
+    /// `stats.smoothing_fallbacks`), re-checking with the problem's `checker`; leaves an
+    /// unsolved one as it is.
+    fn simplify(&self, problem: &Problem, checker: &Checker, solution: &mut Solution);
 }
 
 /// Piecewise quadratic Bezier smoothing with splicing of the raw arcs where the re-check
@@ -30,14 +31,13 @@ impl PathSimplifier for PiecewiseBezier {
         "piecewise-bezier"
     }
 
-    fn simplify(&self, problem: &Problem, solution: &mut Solution) {
+    fn simplify(&self, problem: &Problem, checker: &Checker, solution: &mut Solution) {
         if solution.status != PlanStatus::Solved {
             return;
         }
-        let checker = Checker::all(problem);
         let speed = Steering::from_problem(problem).speed;
         let (smoothed, fallbacks) =
-            smooth_spliced(&solution.raw_path, &solution.dense_path, &checker, speed);
+            smooth_spliced(&solution.raw_path, &solution.dense_path, checker, speed);
         solution.stats.smoothing_fallbacks = fallbacks;
         solution.reference = ReferencePath::from_points(&smoothed);
         solution.smoothed = smoothed;

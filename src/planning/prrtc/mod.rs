@@ -129,15 +129,20 @@ impl Planner for Prrtc {
         self.drivable = DrivableCache::default();
     }
 
-    fn solve(&mut self, problem: &Problem, ptc: &Termination, rng: &mut PlanRng) -> Solution {
+    fn solve(
+        &mut self,
+        problem: &Problem,
+        all: &Checker,
+        ptc: &Termination,
+        rng: &mut PlanRng,
+    ) -> Solution {
         let mut run = Run::new(problem, rng, ptc, &self.drivable);
-        let all = Checker::all(problem);
-        if let Some(s) = run.precheck(&all) {
+        if let Some(s) = run.precheck(all) {
             return run.fail(s);
         }
         let goal_root = problem.goal_state();
         let mut ctx = Ctx {
-            all: &all,
+            all,
             all_ids: (0..problem.obstacles.len()).collect(),
             first: true,
             search_limit: (run.budget as f64 * SEARCH_SHARE) as usize,
@@ -155,13 +160,13 @@ impl Planner for Prrtc {
             0,
             None,
         ) {
-            Some(part) => run.finish(part.nodes, part.dense, &all),
+            Some(part) => run.finish(part.nodes, part.dense, all),
             None => {
                 // the intermediate-goal search gave up (or used its share of the budget):
                 // plain pRRT with every detected obstacle on what is left
                 ctx.searching = false;
                 match ctx.direct(&mut run, problem.start, problem.goal, goal_root) {
-                    Some(part) => run.finish(part.nodes, part.dense, &all),
+                    Some(part) => run.finish(part.nodes, part.dense, all),
                     None => run.fail(PlanStatus::NoPath),
                 }
             }
@@ -210,7 +215,7 @@ impl Ctx<'_> {
             return None;
         }
         let problem = run.problem;
-        let checker = Checker::new(problem, &considered);
+        let checker = self.all.considering(&considered);
         let part = match initial {
             // a broken part being repaired is already a plan that ignores the obstacles
             // not yet considered: no new tree is needed to find what hinders it
@@ -254,7 +259,7 @@ impl Ctx<'_> {
         if !self.trace.hindering.contains(&name) {
             self.trace.hindering.push(name);
         }
-        let cons_checker = Checker::new(problem, &cons);
+        let cons_checker = self.all.considering(&cons);
         // a posed sub-goal's root is where the reversed trees start: if it violates the
         // hindering obstacle's margin, no intermediate goal can help
         if goal.heading.is_some() && !cons_checker.valid(&goal_root) {

@@ -17,6 +17,8 @@
 //! never farther than half the resolution from one of them — keeps the full margin: a path
 //! valid at this resolution stays valid when re-checked at any finer one.
 
+use std::sync::Arc;
+
 use parry2d::math::{Pose, Vector};
 use parry2d::query;
 use parry2d::shape::SharedShape;
@@ -128,8 +130,12 @@ pub struct Checker {
     vehicle: VehicleParams,
     origin: P,
     bounds: (P, P),
-    entries: Vec<Entry>,
-    grid: Vec<Vec<u32>>,
+    /// Obstacle and curb entries, shared by every view of this checker.
+    entries: Arc<[Entry]>,
+    /// Entry indices per grid cell, shared likewise.
+    grid: Arc<[Vec<u32>]>,
+    /// Which entries this view considers (`None`: all).
+    mask: Option<Arc<[bool]>>,
     cell: f64,
     nx: usize,
     ny: usize,
@@ -216,8 +222,9 @@ impl Checker {
             vehicle: v,
             origin,
             bounds: problem.bounds,
-            entries,
-            grid,
+            entries: entries.into(),
+            grid: grid.into(),
+            mask: None,
             cell,
             nx,
             ny,
@@ -230,6 +237,29 @@ impl Checker {
             pad: (resolution.max(1e-3) / 2.0) as f32,
             verify_pretest: cfg!(debug_assertions),
             constraint: problem.constraint.clone(),
+        }
+    }
+
+    /// A view of this checker that considers only the obstacles with indices in
+    /// `considered` (curbs, bounds and the constraint as before). It shares the broad phase
+    /// and the converted shapes, so it costs one flag per entry, and it says valid exactly
+    /// where a checker built for `considered` would (pRRT-Connect's obstacle subsets).
+    pub fn considering(&self, considered: &[usize]) -> Checker {
+        let mask: Vec<bool> = self
+            .entries
+            .iter()
+            .map(|e| match e.hit {
+                Hit::Obstacle(i) => considered.contains(&i),
+                _ => true,
+            })
+            .collect();
+        Checker {
+            entries: Arc::clone(&self.entries),
+            grid: Arc::clone(&self.grid),
+            mask: Some(mask.into()),
+            constraint: self.constraint.clone(),
+            footprint: self.footprint.clone(),
+            ..*self
         }
     }
 
@@ -305,6 +335,9 @@ impl Checker {
         let mut buf = CandBuf::new();
         self.candidates(x0, y0, x1, y1, &mut buf);
         for &k in buf.as_slice() {
+            if self.mask.as_ref().is_some_and(|m| !m[k as usize]) {
+                continue;
+            }
             let e = &self.entries[k as usize];
             let thr = e.margin + self.pad;
             let bad = match self.pretest(e, &rect, rlo, rhi, thr as f64) {
@@ -391,6 +424,9 @@ impl Checker {
         );
         self.entries
             .iter()
+            .enumerate()
+            .filter(|(k, _)| self.mask.as_ref().is_none_or(|m| m[*k]))
+            .map(|(_, e)| e)
             .filter(|e| matches!(e.hit, Hit::Obstacle(_)))
             .map(|e| {
                 query::distance(&pose, self.footprint.as_ref(), &e.pose, e.shape.as_ref())

@@ -80,3 +80,42 @@ fn arc_states_are_chained_bicycle_steps_bit_for_bit() {
         }
     }
 }
+
+/// A view over a subset of the obstacles says valid exactly where a checker built for that
+/// subset does.
+#[test]
+fn a_considering_view_agrees_with_a_checker_built_for_the_subset() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds");
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(11);
+    let mut differ_from_all = 0usize;
+    for path in crate::world::world_files(dir).unwrap() {
+        let world = crate::world::World::load(&path).unwrap();
+        let problem = world.problem_at_start();
+        let n = problem.obstacles.len();
+        let all = Checker::all(&problem);
+        for _ in 0..6 {
+            let mut subset: Vec<usize> = (0..n).filter(|_| rng.random_bool(0.5)).collect();
+            if subset.len() > 1 {
+                subset.reverse(); // order must not matter
+            }
+            let view = all.considering(&subset);
+            let built = Checker::new(&problem, &subset);
+            for o in &problem.obstacles {
+                for p in o.outline.iter().step_by(2) {
+                    let s = State {
+                        x: p.x + rng.random_range(-3.0..3.0),
+                        y: p.y + rng.random_range(-3.0..3.0),
+                        heading: rng.random_range(-3.2..3.2),
+                        speed: 0.0,
+                    };
+                    assert_eq!(view.valid(&s), built.valid(&s), "{}", world.name);
+                    differ_from_all += usize::from(view.valid(&s) != all.valid(&s));
+                    let (a, b) = (view.clearance(&s), built.clearance(&s));
+                    assert!(a == b || (a.is_infinite() && b.is_infinite()));
+                }
+            }
+        }
+    }
+    // the subsets mattered: some states are valid only because an obstacle was left out
+    assert!(differ_from_all > 50, "{differ_from_all}");
+}
