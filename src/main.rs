@@ -10,7 +10,8 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 use prrtc::planning::{self, PlanStatus};
 use prrtc::planning::{PlannerSpec, Registry};
-use prrtc::study::sweep::{self, DisturbancePreset, StudyError};
+use prrtc::study::manifest::{self, DisturbancePreset, StudyError};
+use prrtc::study::sweep;
 use prrtc::world::World;
 
 #[derive(Parser)]
@@ -297,15 +298,10 @@ fn load(path: &Path) -> anyhow::Result<World> {
 }
 
 /// Resolves `--planner NAME` through the planner registry.
-fn planner_kind(name: &str) -> anyhow::Result<PlannerSpec> {
-    let registry = Registry::builtin();
-    registry.get(name).cloned().ok_or_else(|| {
-        BadInput(format!(
-            "--planner: unknown planner {name:?}; expected one of {}",
-            registry.names().join(", ")
-        ))
-        .into()
-    })
+fn planner_spec(name: &str) -> anyhow::Result<PlannerSpec> {
+    Registry::builtin()
+        .resolve(name)
+        .map_err(|e| BadInput(format!("--planner: {e}")).into())
 }
 
 fn safety_radius(world: &World, r: Option<f64>) -> anyhow::Result<f64> {
@@ -338,7 +334,7 @@ fn plan(
     json: bool,
 ) -> anyhow::Result<ExitCode> {
     let w = load(world)?;
-    let kind = planner_kind(planner)?;
+    let kind = planner_spec(planner)?;
     let mut problem = w.problem_at_start();
     problem.safety_radius = safety_radius(&w, r)?;
     let sol = planning::plan(&kind, &problem, seed);
@@ -415,14 +411,14 @@ fn compare(
     closed_loop: Option<(&str, usize)>,
 ) -> anyhow::Result<ExitCode> {
     let mut w = load(world)?;
-    let kinds = planners
+    let specs = planners
         .split(',')
-        .map(|s| planner_kind(s.trim()))
+        .map(|s| planner_spec(s.trim()))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let problem = w.problem_at_start();
     let started = std::time::SystemTime::now();
     let t0 = std::time::Instant::now();
-    let (c, records) = prrtc::study::compare::compare_with_runs(&w, &problem, &kinds, runs);
+    let (c, records) = prrtc::study::compare::compare_with_runs(&w, &problem, &specs, runs);
     if let Some(path) = ompl_log {
         use prrtc::io::ompl;
         let info = ompl::LogInfo {
@@ -439,7 +435,7 @@ fn compare(
             time_limit_s: w.spec.planner.max_time_ms.map_or(0.0, |ms| ms / 1000.0),
             total_s: t0.elapsed().as_secs_f64(),
         };
-        let text = ompl::benchmark_log(&w, &kinds, &records, problem.safety_radius, &info);
+        let text = ompl::benchmark_log(&w, &specs, &records, problem.safety_radius, &info);
         prrtc::io::atomic::write_atomic(path, text.as_bytes())?;
         eprintln!("wrote OMPL benchmark log {}", path.display());
     }
@@ -448,7 +444,7 @@ fn compare(
             disturbance(dist)?.apply(&mut w);
             let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
             let r = w.safety_radius();
-            Some(pool.install(|| prrtc::study::closed_loop::closed_loop(&w, &kinds, runs, r)))
+            Some(pool.install(|| prrtc::study::closed_loop::closed_loop(&w, &specs, runs, r)))
         }
         None => None,
     };
@@ -489,14 +485,14 @@ fn study(cmd: StudyCmd) -> anyhow::Result<ExitCode> {
         } => {
             let opts = sweep::StudyOptions {
                 worlds,
-                radii: sweep::parse_radii(&radius).map_err(study_err)?,
+                radii: manifest::parse_radii(&radius).map_err(study_err)?,
                 seeds,
-                planner: planner.as_deref().map(planner_kind).transpose()?,
+                planner: planner.as_deref().map(planner_spec).transpose()?,
                 disturbance: disturbance(&dist)?,
                 jobs,
                 shard: shard
                     .as_deref()
-                    .map(sweep::Shard::parse)
+                    .map(manifest::Shard::parse)
                     .transpose()
                     .map_err(study_err)?,
                 out: out.clone(),
@@ -554,7 +550,7 @@ fn run(
     let w = load(world)?;
     let mut cfg = EpisodeConfig::from_world(&w);
     if let Some(p) = planner {
-        cfg.planner = planner_kind(p)?;
+        cfg.planner = planner_spec(p)?;
     }
     if let Some(s) = seed {
         cfg.seed = s;

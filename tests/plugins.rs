@@ -8,8 +8,8 @@ use prrtc::episode::{Episode, EpisodeConfig, Observer, Outcome, PlanEvent, TickE
 use prrtc::geometry::P;
 use prrtc::planning::validity::Checker;
 use prrtc::planning::{
-    DrivableCache, PlanRng, PlanStatus, Planner, PlannerSpec, Problem, Registry, Run, Solution,
-    Termination, polyline_states,
+    PlanRng, PlanStatus, Planner, PlannerSpec, Problem, Registry, Run, Solution, Termination,
+    polyline_states,
 };
 use prrtc::tracking::{LateralController, LateralOutput, Mpc, Reference, Tracker};
 use prrtc::vehicle::State;
@@ -17,7 +17,6 @@ use prrtc::world::World;
 
 /// Drives straight from the start to the destination, or says there is no path.
 struct StraightLine {
-    drivable: DrivableCache,
     /// Node spacing of the raw path [m].
     spacing: f64,
 }
@@ -34,7 +33,7 @@ impl Planner for StraightLine {
         ptc: &Termination,
         rng: &mut PlanRng,
     ) -> Solution {
-        let mut run = Run::new(problem, rng, ptc, &self.drivable);
+        let mut run = Run::new(problem, rng, ptc);
         if let Some(status) = run.precheck(checker) {
             return run.fail(status);
         }
@@ -61,18 +60,11 @@ impl Planner for StraightLine {
             run.fail(PlanStatus::NoPath)
         }
     }
-
-    fn clear(&mut self) {
-        self.drivable = DrivableCache::default();
-    }
 }
 
 fn straight_line() -> PlannerSpec {
     PlannerSpec::new("straight-line", |_config| {
-        Box::new(StraightLine {
-            drivable: DrivableCache::default(),
-            spacing: 2.0,
-        }) as Box<dyn Planner>
+        Box::new(StraightLine { spacing: 2.0 }) as Box<dyn Planner>
     })
 }
 
@@ -143,7 +135,7 @@ fn an_external_planner_plans_drives_compares_and_runs_a_study() {
         radii: vec![0.9, 1.8],
         seeds: 2,
         planner: Some(spec),
-        disturbance: prrtc::study::sweep::DisturbancePreset::None,
+        disturbance: prrtc::study::manifest::DisturbancePreset::None,
         jobs: 1,
         shard: None,
         out: dir.join("study"),

@@ -326,7 +326,9 @@ fn failed_output_write_leaves_previous_results_intact() {
     let _ = std::fs::remove_dir_all(&dir);
     prrtc::io::output::write_episode(&dir, &w, &r).unwrap();
     let before = std::fs::read(dir.join("summary.json")).unwrap();
-    // make writing one file fail: a non-empty directory where scene.svg was
+    let traj_before = std::fs::read(dir.join("trajectory.csv")).unwrap();
+    // make staging one file fail: a non-empty directory where scene.svg was (refused before
+    // any file is renamed)
     let blocker = dir.join("scene.svg");
     std::fs::remove_file(&blocker).unwrap();
     std::fs::create_dir_all(blocker.join("in-the-way")).unwrap();
@@ -334,10 +336,15 @@ fn failed_output_write_leaves_previous_results_intact() {
     r2.summary.seed = 999;
     assert!(prrtc::io::output::write_episode(&dir, &w, &r2).is_err());
     assert_eq!(std::fs::read(dir.join("summary.json")).unwrap(), before);
+    assert_eq!(
+        std::fs::read(dir.join("trajectory.csv")).unwrap(),
+        traj_before,
+        "no file of the failed write replaced an old one"
+    );
     let stray: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp") && e.path() != blocker)
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp") && e.path() != blocker)
         .collect();
     assert!(stray.is_empty(), "{stray:?}");
     std::fs::remove_dir_all(&dir).unwrap();

@@ -4,7 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use prrtc::io::csvio::{self, EpisodeRow};
-use prrtc::study::sweep::{self, DisturbancePreset, Shard, StudyOptions};
+use prrtc::study::manifest::{self, DisturbancePreset, Shard};
+use prrtc::study::summary;
+use prrtc::study::sweep::{self, StudyOptions};
 use prrtc::world::{PlannerKind, World};
 
 const WORLD: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/one_lane_left_turn.ron");
@@ -145,7 +147,7 @@ fn killed_run_resumes_without_duplicate_or_missing_rows() {
     other.radii = vec![1.0];
     assert!(matches!(
         sweep::run_study(&other),
-        Err(sweep::StudyError::Input(_))
+        Err(manifest::StudyError::Input(_))
     ));
     let _ = std::fs::remove_dir_all(&d);
 }
@@ -184,22 +186,22 @@ fn jobs_1_and_jobs_2_give_identical_rows() {
 #[test]
 fn radius_and_shard_arguments_parse() {
     assert_eq!(
-        sweep::parse_radii("0.9:2.7:0.3").unwrap(),
+        manifest::parse_radii("0.9:2.7:0.3").unwrap(),
         vec![0.9, 1.2, 1.5, 1.8, 2.1, 2.4, 2.7]
     );
-    assert_eq!(sweep::parse_radii("1.8").unwrap(), vec![1.8]);
+    assert_eq!(manifest::parse_radii("1.8").unwrap(), vec![1.8]);
     for bad in ["1:0:0.1", "1:2:0", "a:b:c", "1:2"] {
-        assert!(sweep::parse_radii(bad).is_err(), "{bad}");
+        assert!(manifest::parse_radii(bad).is_err(), "{bad}");
     }
     assert_eq!(Shard::parse("2/3").unwrap(), Shard { k: 2, n: 3 });
     for bad in ["0/3", "4/3", "1", "x/2"] {
         assert!(Shard::parse(bad).is_err(), "{bad}");
     }
-    let (lo, hi) = sweep::wilson(0, 20);
+    let (lo, hi) = summary::wilson(0, 20);
     assert!(lo == 0.0 && (hi - 0.161).abs() < 1e-3);
     assert_ne!(
-        sweep::episode_seed("a", 0, 1),
-        sweep::episode_seed("a", 1, 0)
+        manifest::episode_seed("a", 0, 1),
+        manifest::episode_seed("a", 1, 0)
     );
 }
 

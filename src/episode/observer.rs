@@ -146,6 +146,6 @@ impl Observer for Recorder {
 }
 
 /// Whether the loop drives a plan: solved, with a reference path.
-pub fn solved(sol: &Solution) -> bool {
+pub(crate) fn solved(sol: &Solution) -> bool {
     sol.status == PlanStatus::Solved && sol.reference.is_some()
 }

@@ -2,6 +2,7 @@
 //! and what it does when the car's own start is invalid under the safety radius.
 
 use crate::planning::Problem;
+use crate::planning::validity::{Checker, Hit};
 
 /// The decisions of the loop's replanning (the loop itself replans when there is no path or
 /// the remaining path hits a detected obstacle at r_s).
@@ -18,8 +19,8 @@ pub trait ReplanPolicy: Send {
 }
 
 /// The default policy: retry every [`RETRY_TICKS`]; give up after [`MAX_FAILED_REPLANS`]
-/// consecutive failures (3 without any path); escape an invalid start at zero margin
-/// beside the car (r = w/2), still avoiding contact.
+/// consecutive failures (3 without any path); escape a start that violates an obstacle's
+/// margin at zero margin beside the car (r = w/2 < r_s), still avoiding contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DefaultPolicy {
     /// Ticks between attempts after a failed plan.
@@ -28,7 +29,7 @@ pub struct DefaultPolicy {
     pub max_failed_replans: usize,
     /// Consecutive failures that end the episode while the car has no path at all.
     pub max_failed_without_path: usize,
-    /// Escape an invalid start at r = w/2 (false: the plan fails).
+    /// Escape a start inside an obstacle's margin at r = w/2 (false: the plan fails).
     pub escape_at_zero_margin: bool,
 }
 
@@ -61,7 +62,16 @@ impl ReplanPolicy for DefaultPolicy {
     }
 
     fn escape_radius(&self, problem: &Problem) -> Option<f64> {
-        self.escape_at_zero_margin
-            .then_some(problem.vehicle.width / 2.0)
+        let r = problem.vehicle.width / 2.0;
+        if !self.escape_at_zero_margin || r >= problem.safety_radius {
+            return None;
+        }
+        // only an obstacle's margin shrinks with the radius: a start on a curb, out of
+        // bounds or violating the problem's constraint stays invalid at w/2
+        matches!(
+            Checker::all(problem).hit(&problem.start),
+            Some(Hit::Obstacle(_))
+        )
+        .then_some(r)
     }
 }

@@ -27,6 +27,8 @@ pub struct Episode<'w> {
     dest: P,
     steps: usize,
     tick: usize,
+    /// Planning calls so far (seeds the next one).
+    plans_made: usize,
     consecutive_failures: usize,
     next_attempt: usize,
     /// The sensed obstacles of the last clean check of the remaining path.
@@ -63,6 +65,7 @@ impl<'w> Episode<'w> {
             dest: P::new(spec.destination.x, spec.destination.y),
             steps: (spec.sim.time_limit / spec.sim.dt).ceil() as usize,
             tick: 0,
+            plans_made: 0,
             consecutive_failures: 0,
             next_attempt: 0,
             checked_clear: None,
@@ -152,7 +155,8 @@ impl<'w> Episode<'w> {
             let mut problem = self.world.problem(state, obstacles, self.cfg.safety_radius);
             problem.start_steer = ego.steer;
             let t0 = std::time::Instant::now();
-            let seed = mix(self.cfg.seed, self.metrics.plans as u64);
+            let seed = mix(self.cfg.seed, self.plans_made as u64);
+            self.plans_made += 1;
             let mut sol = self.pipeline.plan(&problem, seed);
             let mut invalid_start: Option<Solution> = None;
             if sol.status == PlanStatus::InvalidStart
@@ -174,11 +178,7 @@ impl<'w> Episode<'w> {
                 invalid_start: invalid_start.as_ref(),
                 wall_ms,
             };
-            self.metrics.on_plan(&event);
-            self.recorder.on_plan(&event);
-            for o in &mut self.observers {
-                o.on_plan(&event);
-            }
+            self.emit(|o| o.on_plan(&event));
             if solved(&sol) {
                 self.consecutive_failures = 0;
                 blocked = false;

@@ -10,7 +10,7 @@ use crate::world::World;
 
 /// A detected obstacle as planner obstacles: its current shape and, when it moves and a
 /// horizon is given, its shapes predicted at constant velocity every 0.5 s over the horizon.
-pub fn predicted(
+pub(crate) fn predicted(
     d: &crate::sim::DetectedObstacle,
     horizon: Option<f64>,
     spacing: f64,
@@ -51,7 +51,7 @@ fn translate(s: &Shape, dx: f64, dy: f64) -> Shape {
 }
 
 /// The name of the first obstacle the remaining reference path hits at the safety radius.
-pub fn remaining_hit(
+pub(crate) fn remaining_hit(
     world: &World,
     tracker: &Tracker,
     state: &State,

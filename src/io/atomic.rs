@@ -18,19 +18,35 @@ pub enum OutputError {
         source: std::io::Error,
     },
     /// JSON encoding.
-    #[error("encoding summary.json: {0}")]
+    #[error("encoding JSON: {0}")]
     Json(#[from] serde_json::Error),
+}
+
+impl OutputError {
+    /// The error of an I/O operation on `path`.
+    pub fn io(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
+        move |source| OutputError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
 }
 
 static TMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 
 /// Writes `bytes` to `path` through a temporary sibling file and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    write_all_atomic(&[(path.to_path_buf(), bytes.to_vec())])
+    write_all_atomic(&[(path, bytes)])
 }
 
-/// A temporary sibling of `path`, unique per process and call.
-fn temp_path(path: &Path) -> std::io::Result<PathBuf> {
+/// Creates `dir` and its parents.
+pub fn create_dir(dir: &Path) -> Result<(), OutputError> {
+    std::fs::create_dir_all(dir).map_err(OutputError::io(dir))
+}
+
+/// A temporary sibling of `path` (its name contains `.tmp`), unique per process and call, for writers that must write
+/// a file themselves (e.g. a PNG encoder); hand it to [`commit`] when complete.
+pub fn temp_sibling(path: &Path) -> Result<PathBuf, OutputError> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
@@ -39,22 +55,53 @@ fn temp_path(path: &Path) -> std::io::Result<PathBuf> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .ok_or_else(|| {
-            std::io::Error::new(
+            OutputError::io(path)(std::io::Error::new(
                 std::io::ErrorKind::InvalidInput,
-                format!("{}: not a file path", path.display()),
-            )
+                "not a file path",
+            ))
         })?;
+    // `.NAME.PID.N.tmp.EXT`: hidden, unique, and with the target's extension, since some
+    // encoders choose the format by it
+    let ext = path
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
     Ok(dir.join(format!(
-        ".{name}.{}.{}.tmp",
+        ".{name}.{}.{}.tmp{ext}",
         std::process::id(),
         TMP_COUNTER.fetch_add(1, Ordering::Relaxed)
     )))
 }
 
+/// Flushes the complete temporary file `tmp` to disk and renames it over `path`; on error
+/// `tmp` is removed and `path` is left as it was.
+pub fn commit(tmp: &Path, path: &Path) -> Result<(), OutputError> {
+    let result = std::fs::File::open(tmp)
+        .and_then(|f| f.sync_all())
+        .and_then(|()| refuse_directory(path))
+        .and_then(|()| std::fs::rename(tmp, path));
+    if result.is_err() {
+        let _ = std::fs::remove_file(tmp);
+    }
+    result.map_err(OutputError::io(path))
+}
+
+/// An error when `path` is an existing directory (a rename could not replace it).
+fn refuse_directory(path: &Path) -> std::io::Result<()> {
+    if path.is_dir() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::IsADirectory,
+            "is a directory",
+        ));
+    }
+    Ok(())
+}
+
 /// Writes `bytes` into a new temporary sibling of `path`, flushed; returns its path.
-fn stage(path: &Path, bytes: &[u8]) -> std::io::Result<PathBuf> {
-    let tmp = temp_path(path)?;
+fn stage(path: &Path, bytes: &[u8]) -> Result<PathBuf, OutputError> {
+    let tmp = temp_sibling(path)?;
     let result = (|| {
+        refuse_directory(path)?;
         let mut f = std::fs::OpenOptions::new()
             .write(true)
             .create_new(true)
@@ -66,28 +113,27 @@ fn stage(path: &Path, bytes: &[u8]) -> std::io::Result<PathBuf> {
         Ok(()) => Ok(tmp),
         Err(e) => {
             let _ = std::fs::remove_file(&tmp);
-            Err(e)
+            Err(OutputError::io(path)(e))
         }
     }
 }
 
-/// Writes several files together: every one is first written to a temporary file, and only
-/// when all are complete are they renamed into place, so a failing run never leaves a mix
-/// of new and old files. The error names the file that failed.
-pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)]) -> Result<(), OutputError> {
-    let err = |path: &PathBuf, source| OutputError::Io {
-        path: path.clone(),
-        source,
-    };
-    let mut staged: Vec<(PathBuf, &PathBuf)> = Vec::new();
-    for (path, bytes) in files {
+/// Writes several files together: every one is first written completely to a temporary
+/// file (a target that is a directory fails here too), and only when all are staged are
+/// they renamed into place, in the given order. A failure while staging leaves every target
+/// as it was. A rename can still fail after earlier ones succeeded (an I/O error between two
+/// renames of complete files); put the file that marks a complete write last — the episode
+/// writer renames `summary.json` last. The error names the file that failed.
+pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), OutputError> {
+    let mut staged: Vec<(PathBuf, &Path)> = Vec::new();
+    for &(path, bytes) in files {
         match stage(path, bytes) {
             Ok(tmp) => staged.push((tmp, path)),
             Err(e) => {
                 for (t, _) in &staged {
                     let _ = std::fs::remove_file(t);
                 }
-                return Err(err(path, e));
+                return Err(e);
             }
         }
     }
@@ -98,7 +144,7 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)]) -> Result<(), OutputError>
             for (t, _) in staged {
                 let _ = std::fs::remove_file(t);
             }
-            return Err(err(path, e));
+            return Err(OutputError::io(path)(e));
         }
     }
     Ok(())
@@ -118,8 +164,7 @@ mod tests {
         assert_eq!(std::fs::read(&a).unwrap(), b"two");
         let b = dir.join("b.txt");
         let missing = dir.join("no/such/dir/c.txt");
-        let err =
-            write_all_atomic(&[(b.clone(), b"b".to_vec()), (missing.clone(), vec![])]).unwrap_err();
+        let err = write_all_atomic(&[(&b, b"b"), (&missing, b"")]).unwrap_err();
         assert!(matches!(err, OutputError::Io { path, .. } if path == missing));
         assert!(
             !b.exists(),

@@ -163,10 +163,10 @@ pub fn utc_string(t: std::time::SystemTime) -> String {
     )
 }
 
-/// The log text for the runs of `kinds` (in the same order as `runs`).
+/// The log text for the runs of `planners` (in the same order as `runs`).
 pub fn benchmark_log(
     world: &World,
-    kinds: &[PlannerSpec],
+    planners: &[PlannerSpec],
     runs: &[Vec<RunRecord>],
     safety_radius: f64,
     info: &LogInfo,
@@ -191,9 +191,9 @@ pub fn benchmark_log(
     let _ = writeln!(s, "{} seconds spent to collect the data", info.total_s);
     let _ = writeln!(s, "1 enum type");
     let _ = writeln!(s, "status|{}", STATUS_ENUM.join("|"));
-    let _ = writeln!(s, "{} planners", kinds.len());
+    let _ = writeln!(s, "{} planners", planners.len());
     let p = &world.spec.planner;
-    for (k, recs) in kinds.iter().zip(runs) {
+    for (k, recs) in planners.iter().zip(runs) {
         let _ = writeln!(s, "{}", planner_name(k));
         let common = [
             format!("max_iterations INTEGER = {}", p.max_iterations),

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use super::atomic::{OutputError, write_all_atomic};
+use super::atomic::{OutputError, create_dir, write_all_atomic};
 
 use crate::episode::EpisodeResult;
 use crate::geometry::P;
@@ -91,14 +91,18 @@ pub fn scene(world: &World, r: &EpisodeResult) -> crate::render::Scene {
 /// temporary files; only when every one is complete are they renamed into place, so a
 /// failing run never leaves a mix of new and old results.
 pub fn write_episode(dir: &Path, world: &World, r: &EpisodeResult) -> Result<(), OutputError> {
-    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    let json = serde_json::to_string_pretty(&r.summary)?;
+    create_dir(dir)?;
+    let json = format!("{}\n", serde_json::to_string_pretty(&r.summary)?);
+    let (traj, svg) = (trajectory_csv(r), scene(world, r).to_svg());
+    let (p_traj, p_svg, p_sum) = (
+        dir.join("trajectory.csv"),
+        dir.join("scene.svg"),
+        dir.join("summary.json"),
+    );
+    // summary.json last: it marks a complete write
     write_all_atomic(&[
-        (dir.join("trajectory.csv"), trajectory_csv(r).into_bytes()),
-        (dir.join("scene.svg"), scene(world, r).to_svg().into_bytes()),
-        (dir.join("summary.json"), format!("{json}\n").into_bytes()),
+        (&p_traj, traj.as_bytes()),
+        (&p_svg, svg.as_bytes()),
+        (&p_sum, json.as_bytes()),
     ])
 }

@@ -14,7 +14,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::atomic::{OutputError, write_atomic};
+use super::atomic::{OutputError, create_dir, write_atomic};
 use crate::episode::EpisodeResult;
 use crate::geometry::Shape;
 use crate::world::{Motion, World};
@@ -272,10 +272,7 @@ pub fn replay_html(world: &World, r: &EpisodeResult) -> String {
 
 /// Writes `dir/replay.html` atomically and returns its path.
 pub fn write_replay(dir: &Path, world: &World, r: &EpisodeResult) -> Result<PathBuf, OutputError> {
-    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    create_dir(dir)?;
     let path = dir.join("replay.html");
     write_atomic(&path, replay_html(world, r).as_bytes())?;
     Ok(path)

@@ -31,11 +31,6 @@ impl PlannerKind {
             Self::Prrtc => "prrtc",
         }
     }
-
-    /// Parses a command-line name.
-    pub fn from_name(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.name() == s)
-    }
 }
 
 /// Units of the PPM's σ.

@@ -27,9 +27,9 @@ impl std::fmt::Debug for PlannerSpec {
 }
 
 impl PartialEq for PlannerSpec {
-    /// Same name, same factory.
+    /// Planners are known by name (a registry holds one planner per name).
     fn eq(&self, other: &Self) -> bool {
-        self.name == other.name && Arc::ptr_eq(&self.factory, &other.factory)
+        self.name == other.name
     }
 }
 
@@ -60,11 +60,11 @@ impl From<PlannerKind> for PlannerSpec {
     /// The built-in planner of a kind.
     fn from(kind: PlannerKind) -> Self {
         match kind {
-            PlannerKind::Rrt => PlannerSpec::new("rrt", |c| {
-                Box::new(Rrt::new(RrtParams::uniform(c))) as Box<dyn Planner>
+            PlannerKind::Rrt => PlannerSpec::new("rrt", |_| {
+                Box::new(Rrt::new(RrtParams::RRT)) as Box<dyn Planner>
             }),
-            PlannerKind::Prrt => PlannerSpec::new("prrt", |c| {
-                Box::new(Rrt::new(RrtParams::probability_map(c))) as Box<dyn Planner>
+            PlannerKind::Prrt => PlannerSpec::new("prrt", |_| {
+                Box::new(Rrt::new(RrtParams::PRRT)) as Box<dyn Planner>
             }),
             PlannerKind::RrtConnect => PlannerSpec::new("rrt-connect", |c| {
                 Box::new(RrtConnect::new(RrtConnectParams::from_config(c))) as Box<dyn Planner>
@@ -86,7 +86,7 @@ impl From<&PlannerSpec> for PlannerSpec {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum RegistryError {
     /// No planner of that name.
-    #[error("unknown planner '{name}' (known: {known})")]
+    #[error("unknown planner {name:?}; expected one of {known}")]
     Unknown {
         /// The name asked for.
         name: String,
@@ -175,9 +175,13 @@ mod tests {
             assert_eq!(r.resolve(n).unwrap().build(&c).name(), n);
         }
         let e = r.resolve("bogus").unwrap_err();
-        assert!(
-            e.to_string().contains("rrt, prrt, rrt-connect, prrtc"),
-            "{e}"
+        assert_eq!(
+            e.to_string(),
+            "unknown planner \"bogus\"; expected one of rrt, prrt, rrt-connect, prrtc"
+        );
+        assert_eq!(
+            PlannerSpec::from(PlannerKind::Prrtc),
+            r.resolve("prrtc").unwrap()
         );
         assert_eq!(
             r.register(PlannerKind::Rrt.into()),

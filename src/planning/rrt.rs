@@ -7,7 +7,6 @@
 //! extra goal bias. Both stop when a node lands in the destination disc (the paper's
 //! `dist(x_new, x_goal) ≤ r_goal`).
 
-use super::params::PlannerConfig;
 use super::planner::Planner;
 use super::problem::Problem;
 use super::run::Run;
@@ -27,18 +26,14 @@ pub struct RrtParams {
 
 impl RrtParams {
     /// Plain RRT.
-    pub fn uniform(_c: &PlannerConfig) -> Self {
-        RrtParams {
-            probability_map: false,
-        }
-    }
+    pub const RRT: RrtParams = RrtParams {
+        probability_map: false,
+    };
 
-    /// pRRT (the map's λ, σ and cell come from the problem's parameters).
-    pub fn probability_map(_c: &PlannerConfig) -> Self {
-        RrtParams {
-            probability_map: true,
-        }
-    }
+    /// pRRT (the map's λ, σ and cell come from the problem's `PlannerConfig`).
+    pub const PRRT: RrtParams = RrtParams {
+        probability_map: true,
+    };
 }
 
 /// RRT or pRRT.
@@ -76,14 +71,14 @@ impl Planner for Rrt {
     ) -> Solution {
         let prob = self.prob();
         let name = self.name().to_string();
-        let mut run = Run::new(problem, rng, ptc, &self.drivable);
+        let mut run = Run::new(problem, rng, ptc).with_cache(&self.drivable);
         let all: Vec<usize> = (0..problem.obstacles.len()).collect();
         if let Some(s) = run.precheck(checker) {
             return run.fail(s);
         }
         let sampler = run.sampler(problem.goal.pos, &all, prob);
         let mut tree = Tree::with_steer(problem.start, false, problem.start_steer);
-        let budget = run.budget;
+        let budget = run.budget();
         let reached = run.grow(&mut tree, checker, &sampler, &problem.goal, budget);
         run.record(&tree, format!("{name} start→destination"));
         match reached {

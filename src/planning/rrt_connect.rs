@@ -80,7 +80,7 @@ impl Planner for RrtConnect {
         rng: &mut PlanRng,
     ) -> Solution {
         let params = self.params;
-        let mut run = Run::new(problem, rng, ptc, &self.drivable);
+        let mut run = Run::new(problem, rng, ptc).with_cache(&self.drivable);
         let all: Vec<usize> = (0..problem.obstacles.len()).collect();
         if let Some(s) = run.precheck(checker) {
             return run.fail(s);

@@ -24,10 +24,8 @@ pub struct Run<'a> {
     pub rng: &'a mut PlanRng,
     /// Iterations used so far (see the module docs of [`super`]).
     pub iterations: usize,
-    /// The iteration limit of the termination condition (`usize::MAX` without one).
-    pub budget: usize,
     /// When the plan must stop.
-    pub ptc: Termination,
+    ptc: Termination,
     /// Every tree grown, for pictures.
     pub trees: Vec<TreeRecord>,
     /// Node count of every tree grown.
@@ -36,33 +34,38 @@ pub struct Run<'a> {
     /// tree).
     pub initial_iterations: Option<usize>,
     ppm_cache: PpmCache,
-    drivable: &'a DrivableCache,
+    drivable: Option<&'a DrivableCache>,
     started: Instant,
 }
 
 impl<'a> Run<'a> {
-    /// A run of `problem` until `ptc` says stop; `drivable` is a cache the planner keeps
-    /// across its plans (see [`DrivableCache`]).
-    pub fn new(
-        problem: &'a Problem,
-        rng: &'a mut PlanRng,
-        ptc: &Termination,
-        drivable: &'a DrivableCache,
-    ) -> Self {
+    /// A run of `problem` until `ptc` says stop.
+    pub fn new(problem: &'a Problem, rng: &'a mut PlanRng, ptc: &Termination) -> Self {
         Run {
             problem,
             steering: Steering::from_problem(problem),
             rng,
             iterations: 0,
-            budget: ptc.iteration_limit().unwrap_or(usize::MAX),
             ptc: ptc.clone(),
             trees: Vec::new(),
             tree_sizes: Vec::new(),
             initial_iterations: None,
             ppm_cache: PpmCache::default(),
-            drivable,
+            drivable: None,
             started: Instant::now(),
         }
+    }
+
+    /// This run, sharing `drivable` — a cache of which probability-map cells lie on the
+    /// road that the planner keeps across its plans (see [`DrivableCache`]).
+    pub fn with_cache(mut self, drivable: &'a DrivableCache) -> Self {
+        self.drivable = Some(drivable);
+        self
+    }
+
+    /// The iteration limit of the termination condition (`usize::MAX` without one).
+    pub fn budget(&self) -> usize {
+        self.ptc.iteration_limit().unwrap_or(usize::MAX)
     }
 
     /// Whether the termination condition says stop.
@@ -121,12 +124,34 @@ impl<'a> Run<'a> {
         target: &Target,
         max_iters: usize,
     ) -> Option<usize> {
+        self.grow_joining(tree, checker, sampler, target, max_iters, |_, _| None)
+            .map(|(id, _)| id)
+    }
+
+    /// [`Run::grow`], asking `join` after every added node whether it can be joined to
+    /// another tree. Returns the node that was joined (with its partner) or that reached
+    /// `target` (with its partner, if any).
+    pub fn grow_joining(
+        &mut self,
+        tree: &mut Tree,
+        checker: &Checker,
+        sampler: &Sampler,
+        target: &Target,
+        max_iters: usize,
+        join: impl Fn(&Tree, usize) -> Option<usize>,
+    ) -> Option<(usize, Option<usize>)> {
         let stop = self.within(max_iters);
         while !stop.should_stop(self.iterations) && !tree.stuck() {
             self.iterations += 1;
             let sample = sampler.sample(self.rng)?;
-            if let Extend::Reached(id) = tree.extend(sample, checker, &self.steering, target) {
-                return Some(id);
+            match tree.extend(sample, checker, &self.steering, target) {
+                Extend::Trapped => {}
+                Extend::Advanced(id) => {
+                    if let Some(j) = join(tree, id) {
+                        return Some((id, Some(j)));
+                    }
+                }
+                Extend::Reached(id) => return Some((id, join(tree, id))),
             }
         }
         None

@@ -66,7 +66,7 @@ pub struct DrivableCache(std::sync::OnceLock<(u64, Vec<bool>)>);
 
 impl DrivableCache {
     /// The cached cells for `key`, if any.
-    pub fn get(&self, key: u64) -> Option<&[bool]> {
+    pub(crate) fn get(&self, key: u64) -> Option<&[bool]> {
         self.0
             .get()
             .filter(|(k, _)| *k == key)
@@ -74,12 +74,12 @@ impl DrivableCache {
     }
 
     /// Stores `cells` for `key` unless something is stored already.
-    pub fn offer(&self, key: u64, cells: Vec<bool>) {
+    pub(crate) fn offer(&self, key: u64, cells: Vec<bool>) {
         let _ = self.0.set((key, cells));
     }
 
     /// The key of a grid (bounds and cell size [m]) over `roads`.
-    pub fn key(min: P, max: P, cell: f64, roads: &[Vec<P>]) -> u64 {
+    pub(crate) fn key(min: P, max: P, cell: f64, roads: &[Vec<P>]) -> u64 {
         use std::hash::{Hash, Hasher};
         let mut h = std::collections::hash_map::DefaultHasher::new();
         for v in [min.x, min.y, max.x, max.y, cell] {
@@ -100,7 +100,7 @@ impl DrivableCache {
 pub(crate) fn sampler(
     p: &Problem,
     cache: &mut PpmCache,
-    drivable: &DrivableCache,
+    drivable: Option<&DrivableCache>,
     goal: P,
     considered: &[usize],
     biased: bool,
@@ -122,7 +122,7 @@ pub(crate) fn sampler(
     // obstacle's signed distance at drivable centres.
     let key = DrivableCache::key(min, max, c.ppm_cell, &p.roads);
     if cache.drivable.is_empty()
-        && let Some(cells) = drivable.get(key)
+        && let Some(cells) = drivable.and_then(|d| d.get(key))
     {
         cache.drivable = cells.iter().map(|&b| Some(b)).collect();
     }
@@ -163,7 +163,9 @@ pub(crate) fn sampler(
         .copied()
         .collect::<Option<Vec<bool>>>()
     {
-        drivable.offer(key, cells);
+        if let Some(d) = drivable {
+            d.offer(key, cells);
+        }
     }
     if biased {
         Sampler::Ppm(map)

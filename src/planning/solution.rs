@@ -78,7 +78,7 @@ pub struct Solution {
     /// Statistics.
     pub stats: Stats,
     /// Planner-specific details for pictures and reports (OMPL's PlannerData), e.g.
-    /// [`super::prrtc::Trace`]; read them with [`Solution::details`].
+    /// [`super::prrtc::Trace`]; read them with [`Solution::details_of`].
     pub details: Option<Details>,
 }
 
@@ -101,7 +101,7 @@ impl Solution {
     }
 
     /// The planner-specific details, if they are of type `T`.
-    pub fn details<T: Any>(&self) -> Option<&T> {
+    pub fn details_of<T: Any>(&self) -> Option<&T> {
         self.details.as_deref()?.downcast_ref()
     }
 

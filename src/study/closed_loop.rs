@@ -84,11 +84,11 @@ fn row(kind: &PlannerSpec, s: &[Summary]) -> ClosedLoopRow {
 /// parallel on the current rayon pool; results do not depend on the thread count.
 pub fn closed_loop(
     world: &World,
-    kinds: &[PlannerSpec],
+    planners: &[PlannerSpec],
     runs: usize,
     safety_radius: f64,
 ) -> ClosedLoop {
-    let planners = kinds
+    let rows = planners
         .iter()
         .map(|k| {
             let summaries: Vec<Summary> = (0..runs)
@@ -109,7 +109,7 @@ pub fn closed_loop(
     ClosedLoop {
         world: world.name.clone(),
         safety_radius_m: safety_radius,
-        planners,
+        planners: rows,
     }
 }
 

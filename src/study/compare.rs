@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-pub use crate::io::ompl::RunRecord;
+use crate::io::ompl::RunRecord;
 use crate::planning::prrtc::Trace;
 use crate::planning::{Pipeline, PlanStatus, PlannerSpec, Problem};
 use crate::world::World;
@@ -57,19 +57,24 @@ fn mean(v: &[f64]) -> f64 {
 
 /// Plans `runs` times (seeds 0..runs) with each planner in the world as sensed from the
 /// start, single-threaded so that planning times are comparable.
-pub fn compare(world: &World, problem: &Problem, kinds: &[PlannerSpec], runs: usize) -> Comparison {
-    compare_with_runs(world, problem, kinds, runs).0
+pub fn compare(
+    world: &World,
+    problem: &Problem,
+    planners: &[PlannerSpec],
+    runs: usize,
+) -> Comparison {
+    compare_with_runs(world, problem, planners, runs).0
 }
 
-/// [`compare`], also returning every run of every planner (in `kinds` order).
+/// [`compare`], also returning every run of every planner (in `planners` order).
 pub fn compare_with_runs(
     world: &World,
     problem: &Problem,
-    kinds: &[PlannerSpec],
+    planners: &[PlannerSpec],
     runs: usize,
 ) -> (Comparison, Vec<Vec<RunRecord>>) {
     let mut records = Vec::new();
-    let planners = kinds
+    let rows = planners
         .iter()
         .map(|k| {
             let mut iters_ok = Vec::new();
@@ -129,7 +134,7 @@ pub fn compare_with_runs(
         Comparison {
             world: world.name.clone(),
             runs,
-            planners,
+            planners: rows,
         },
         records,
     )

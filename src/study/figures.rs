@@ -114,10 +114,7 @@ fn shipped(worlds_dir: &Path, stem: &str) -> Result<World, FigureError> {
 ///   vehicle world (trees, intermediate goals, smoothed path, driven trajectory).
 /// - Fig. 7 (`comparison`): pRRT, RRT and prrtc side by side, with their trees.
 pub fn write_all(worlds_dir: &Path, out: &Path) -> Result<Vec<Figure>, FigureError> {
-    std::fs::create_dir_all(out).map_err(|source| crate::io::atomic::OutputError::Io {
-        path: out.to_path_buf(),
-        source,
-    })?;
+    crate::io::atomic::create_dir(out)?;
     let mut figs = Vec::new();
     let mut save = |file: &str, svg: String, caption: String| -> Result<(), FigureError> {
         write_atomic(&out.join(file), svg.as_bytes())?;

@@ -189,19 +189,14 @@ pub fn safety_radius_plot(dir: &Path, m: &Manifest, s: &[SummaryRow]) -> Result<
     }
     crate::io::atomic::write_atomic(&svg_path, svg.as_bytes())?;
     let png_path = dir.join("safety_radius.png");
-    let tmp = dir.join(format!(".safety_radius.{}.tmp.png", std::process::id()));
-    let res = draw(BitMapBackend::new(&tmp, size).into_drawing_area(), m, s);
-    match res {
-        Ok(()) => std::fs::rename(&tmp, &png_path).map_err(|source| StudyError::Io {
+    let tmp = crate::io::atomic::temp_sibling(&png_path)?;
+    if let Err(msg) = draw(BitMapBackend::new(&tmp, size).into_drawing_area(), m, s) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(StudyError::Plot {
             path: png_path.display().to_string(),
-            source,
-        }),
-        Err(msg) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(StudyError::Plot {
-                path: png_path.display().to_string(),
-                msg,
-            })
-        }
+            msg,
+        });
     }
+    crate::io::atomic::commit(&tmp, &png_path)?;
+    Ok(())
 }

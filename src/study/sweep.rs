@@ -15,8 +15,10 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-pub use super::manifest::*;
-pub use super::summary::*;
+use super::manifest::{
+    DisturbancePreset, Manifest, Shard, StudyError, WorldEntry, episode_seed, io_err, sort_key,
+};
+use super::summary::{SummaryRow, summarize, summary_csv, table};
 use crate::episode::{EpisodeConfig, run_episode};
 use crate::io::csvio::{self, Appender, EpisodeRow};
 use crate::planning::PlannerSpec;

@@ -66,11 +66,11 @@ use super::params::{JOIN_HEADING_TOL, PlannerConfig};
 use super::planner::Planner;
 use super::problem::{Problem, Target};
 use super::run::Run;
-use super::sampling::{DrivableCache, PlanRng, Sampler};
+use super::sampling::{DrivableCache, PlanRng};
 use super::solution::{PlanStatus, Solution};
 use super::tangent;
 use super::termination::Termination;
-use super::tree::{Extend, NodeIndex, Steering, Tree, can_move};
+use super::tree::{NodeIndex, Steering, Tree, can_move};
 use super::validity::{Checker, Hit};
 use crate::geometry::P;
 use crate::vehicle::State;
@@ -136,7 +136,7 @@ impl Planner for Prrtc {
         ptc: &Termination,
         rng: &mut PlanRng,
     ) -> Solution {
-        let mut run = Run::new(problem, rng, ptc, &self.drivable);
+        let mut run = Run::new(problem, rng, ptc).with_cache(&self.drivable);
         if let Some(s) = run.precheck(all) {
             return run.fail(s);
         }
@@ -145,7 +145,7 @@ impl Planner for Prrtc {
             all,
             all_ids: (0..problem.obstacles.len()).collect(),
             first: true,
-            search_limit: (run.budget as f64 * SEARCH_SHARE) as usize,
+            search_limit: (run.budget() as f64 * SEARCH_SHARE) as usize,
             params: self.params,
             trace: Trace::default(),
             searching: true,
@@ -224,7 +224,7 @@ impl Ctx<'_> {
                 let sampler = run.sampler(goal.pos, &considered, true);
                 let mut tree = Tree::with_steer(start, false, start_steer(problem, &start));
                 let budget = if self.first {
-                    self.params.subtree_iterations.max(run.budget / 4)
+                    self.params.subtree_iterations.max(run.budget() / 4)
                 } else {
                     self.params.subtree_iterations
                 };
@@ -330,7 +330,7 @@ impl Ctx<'_> {
         let problem = run.problem;
         let sampler = run.sampler(goal.pos, &self.all_ids, true);
         let mut tree = Tree::with_steer(start, false, start_steer(problem, &start));
-        let budget = run.budget.saturating_sub(run.iterations);
+        let budget = run.budget().saturating_sub(run.iterations);
         let reached = run.grow(&mut tree, self.all, &sampler, &goal, budget);
         run.record(&tree, "pRRT all obstacles considered (fallback)".into());
         let id = reached?;
@@ -399,7 +399,7 @@ impl Ctx<'_> {
         };
         let steered = seeded_pair.is_none();
         let end1 = seeded_pair.map(|(i, j)| (i, Some(j))).or_else(|| {
-            grow_joining(run, &mut t1, checker, &s1, &t1_target, sub, |t, i| {
+            run.grow_joining(&mut t1, checker, &s1, &t1_target, sub, |t, i| {
                 find_join(t, i, &t2, &idx2, join_r, checkers, &steering)
             })
         });
@@ -424,7 +424,7 @@ impl Ctx<'_> {
                 match seeded_join(&t2, &t1, &idx1, join_r, checkers, &steering) {
                     Some((j, i)) => (i, Some(j)),
                     None => {
-                        let r = grow_joining(run, &mut t2, checker, &s1, &nowhere, sub, |t, j| {
+                        let r = run.grow_joining(&mut t2, checker, &s1, &nowhere, sub, |t, j| {
                             find_join(t, j, &t1, &idx1, join_r, checkers, &steering)
                         });
                         match r {
@@ -601,35 +601,6 @@ fn goal_usable(g: &P, problem: &Problem) -> bool {
         .obstacles
         .iter()
         .all(|o| o.shape.signed_distance(g) >= need)
-}
-
-/// Grows `tree` for at most `max_iters` iterations, asking `join` after every added node
-/// whether it can be joined to the other tree. Returns the node that was joined (with its
-/// partner) or that reached `target` (with its partner, if any).
-fn grow_joining(
-    run: &mut Run<'_>,
-    tree: &mut Tree,
-    checker: &Checker,
-    sampler: &Sampler,
-    target: &Target,
-    max_iters: usize,
-    join: impl Fn(&Tree, usize) -> Option<usize>,
-) -> Option<(usize, Option<usize>)> {
-    let stop = run.within(max_iters);
-    while !stop.should_stop(run.iterations) && !tree.stuck() {
-        run.iterations += 1;
-        let sample = sampler.sample(run.rng)?;
-        match tree.extend(sample, checker, &run.steering, target) {
-            Extend::Trapped => {}
-            Extend::Advanced(id) => {
-                if let Some(j) = join(tree, id) {
-                    return Some((id, Some(j)));
-                }
-            }
-            Extend::Reached(id) => return Some((id, join(tree, id))),
-        }
-    }
-    None
 }
 
 /// The steering at a segment start: the problem's for its own start, else 0.

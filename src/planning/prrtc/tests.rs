@@ -1,6 +1,7 @@
 //! Tests of the parent module.
 
 use super::*;
+use crate::planning::tree::Extend;
 use crate::world::World;
 
 /// A straight westbound branch through the stopped car of `comparison.ron`.
@@ -65,7 +66,7 @@ fn a_tree_facing_the_car_is_stuck_and_stops_growing() {
     let mut rng = <crate::planning::PlanRng as rand::SeedableRng>::seed_from_u64(1);
     let ptc = Termination::from_config(&problem.config);
     let cache = DrivableCache::default();
-    let mut run = Run::new(&problem, &mut rng, &ptc, &cache);
+    let mut run = Run::new(&problem, &mut rng, &ptc).with_cache(&cache);
     let sampler = run.sampler(target.pos, &[0], true);
     assert_eq!(run.grow(&mut t, &car, &sampler, &target, 100), None);
     assert_eq!(run.iterations, 0);

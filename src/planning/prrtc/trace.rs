@@ -4,7 +4,7 @@ use crate::geometry::P;
 use crate::planning::solution::Solution;
 
 /// The intermediate-goal construction of pRRT-Connect, for pictures and reports: the
-/// [`Solution::details`] of its plans.
+/// [`Solution::details_of`] of its plans.
 #[derive(Debug, Clone, Default)]
 pub struct Trace {
     /// The first, obstacle-free pRRT path.
@@ -35,6 +35,6 @@ impl Trace {
             intermediate_goals: Vec::new(),
             chosen_goals: Vec::new(),
         };
-        sol.details::<Trace>().unwrap_or(&EMPTY)
+        sol.details_of::<Trace>().unwrap_or(&EMPTY)
     }
 }

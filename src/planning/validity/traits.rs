@@ -42,7 +42,7 @@ pub trait MotionValidator: Send + Sync {
 /// every planner's checker consults it after the geometric checks, and the smoothed path is
 /// re-checked against it like against every obstacle.
 #[derive(Clone)]
-pub struct Constraint(pub Arc<dyn Fn(&State) -> bool + Send + Sync>);
+pub struct Constraint(Arc<dyn Fn(&State) -> bool + Send + Sync>);
 
 impl Constraint {
     /// A constraint that holds where `valid` returns true.
