@@ -157,15 +157,14 @@ pub(crate) fn sampler(
         Some(d)
     };
     let map = ppm::Ppm::build_cells(params, &mut cell);
-    if let Some(cells) = cache
-        .drivable
-        .iter()
-        .copied()
-        .collect::<Option<Vec<bool>>>()
+    if let Some(d) = drivable
+        && let Some(cells) = cache
+            .drivable
+            .iter()
+            .copied()
+            .collect::<Option<Vec<bool>>>()
     {
-        if let Some(d) = drivable {
-            d.offer(key, cells);
-        }
+        d.offer(key, cells);
     }
     if biased {
         Sampler::Ppm(map)
