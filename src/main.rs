@@ -444,7 +444,9 @@ fn compare(
             disturbance(dist)?.apply(&mut w);
             let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
             let r = w.safety_radius();
-            Some(pool.install(|| prrtc::study::closed_loop::closed_loop(&w, &specs, runs, r)))
+            Some(pool.install(|| {
+                prrtc::study::closed_loop::closed_loop(&w, &specs, &Default::default(), runs, r)
+            }))
         }
         None => None,
     };
@@ -488,6 +490,7 @@ fn study(cmd: StudyCmd) -> anyhow::Result<ExitCode> {
                 radii: manifest::parse_radii(&radius).map_err(study_err)?,
                 seeds,
                 planner: planner.as_deref().map(planner_spec).transpose()?,
+                tracker: None,
                 disturbance: disturbance(&dist)?,
                 jobs,
                 shard: shard

@@ -219,3 +219,34 @@ fn an_invalid_start_under_r_s_is_a_counted_escape_never_a_silent_one() {
     let r = run_episode(&w, &EpisodeConfig::from_world(&w));
     assert_eq!(r.summary.escape_plans, 0);
 }
+
+#[test]
+fn a_start_on_the_curb_margin_or_at_r_s_equal_w_half_is_no_escape() {
+    // the start's footprint edge is 0.1 m from the curb, inside the 0.5 m curb margin: no
+    // radius helps, so the plans fail and none counts as an escape
+    let text = "(bounds: (min: (0.0, -6.0), max: (60.0, 6.0)),
+        roads: [Rect(min: (0.0, -4.0), max: (60.0, 4.0))],
+        start: (x: 5.0, y: 3.0, heading: 0.0), destination: (x: 50.0, y: 2.0, tolerance: 1.5))";
+    let w = World::from_ron_str(text).unwrap();
+    for r_s in [0.9, 1.8] {
+        let cfg = EpisodeConfig {
+            safety_radius: r_s,
+            ..EpisodeConfig::from_world(&w)
+        };
+        let r = run_episode(&w, &cfg);
+        assert_eq!(r.summary.outcome, Outcome::NoPath, "r_s {r_s}");
+        assert_eq!(r.summary.failed_plans, 3, "r_s {r_s}");
+        assert_eq!(r.summary.escape_plans, 0, "r_s {r_s}");
+    }
+    // inside an obstacle's margin at r_s = w/2 there is no smaller radius to escape to
+    let w = World::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/comparison.ron"
+    ))
+    .unwrap();
+    let cfg = EpisodeConfig {
+        safety_radius: w.spec.ego.width / 2.0,
+        ..EpisodeConfig::from_world(&w)
+    };
+    assert_eq!(run_episode(&w, &cfg).summary.escape_plans, 0);
+}

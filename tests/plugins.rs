@@ -4,14 +4,19 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use prrtc::episode::{Episode, EpisodeConfig, Observer, Outcome, PlanEvent, TickEvent};
+use prrtc::episode::{
+    Episode, EpisodeConfig, Observer, Outcome, PlanEvent, TickEvent, TrackerSpec,
+};
 use prrtc::geometry::P;
 use prrtc::planning::validity::Checker;
 use prrtc::planning::{
-    PlanRng, PlanStatus, Planner, PlannerSpec, Problem, Registry, Run, Solution, Termination,
-    polyline_states,
+    PathSimplifier, Pipeline, PlanRng, PlanStatus, Planner, PlannerSpec, Problem, Registry, Run,
+    Solution, Termination, polyline_states,
 };
-use prrtc::tracking::{LateralController, LateralOutput, Mpc, Reference, Tracker};
+use prrtc::tracking::{
+    LateralController, LateralOutput, LongitudinalController, LongitudinalOutput, Mpc, Reference,
+    Tracker,
+};
 use prrtc::vehicle::State;
 use prrtc::world::World;
 
@@ -135,6 +140,7 @@ fn an_external_planner_plans_drives_compares_and_runs_a_study() {
         radii: vec![0.9, 1.8],
         seeds: 2,
         planner: Some(spec),
+        tracker: None,
         disturbance: prrtc::study::manifest::DisturbancePreset::None,
         jobs: 1,
         shard: None,
@@ -166,7 +172,10 @@ fn an_external_planner_that_finds_no_path_ends_the_episode_as_no_path() {
     };
     let r = prrtc::episode::run_episode(&w, &cfg);
     assert_eq!(r.summary.outcome, Outcome::NoPath);
-    assert!(r.summary.failed_plans >= 1);
+    assert_eq!(
+        r.summary.failed_plans, 3,
+        "the default policy gives up after 3 without a path"
+    );
 }
 
 /// Pure pursuit on the rear-axle path: steer toward the point `lookahead` metres ahead.
@@ -301,4 +310,166 @@ fn an_injected_state_constraint_is_respected_by_every_planner_and_the_smoother()
             PlanStatus::NoPath
         );
     }
+}
+
+/// A speed controller written here: the lateral-acceleration limit on the path's curvature,
+/// and braking to stop at `s_stop`.
+struct GentleSpeed {
+    v_max: f64,
+    a_lat: f64,
+    decel: f64,
+}
+
+impl LongitudinalController for GentleSpeed {
+    fn name(&self) -> &str {
+        "gentle"
+    }
+
+    fn speed(
+        &mut self,
+        path: &prrtc::path::ReferencePath,
+        s: f64,
+        _v: f64,
+        s_stop: f64,
+    ) -> LongitudinalOutput {
+        let kappa = path.abs_curvature(s + 2.0).max(1e-6);
+        let curve = (self.a_lat / kappa).sqrt();
+        let stop = (2.0 * self.decel * (s_stop - s).max(0.0)).sqrt();
+        LongitudinalOutput {
+            speed: self.v_max.min(curve).min(stop),
+            status: prrtc::tracking::MpcStatus::Solved,
+            solve_time_s: 0.0,
+        }
+    }
+}
+
+fn pure_pursuit_gentle() -> TrackerSpec {
+    TrackerSpec::new("pure-pursuit+gentle", |w: &World| {
+        let v = w.spec.ego;
+        let lateral = PurePursuit {
+            lookahead: 4.0,
+            wheelbase: v.wheelbase,
+            max_steer: v.max_steer,
+            calls: Arc::new(AtomicUsize::new(0)),
+        };
+        let longitudinal = GentleSpeed {
+            v_max: v.max_speed,
+            a_lat: 1.0,
+            decel: 1.5,
+        };
+        Ok(Tracker::with_controllers(
+            Box::new(lateral),
+            Box::new(longitudinal),
+            &v,
+            w.spec.sim.dt,
+        ))
+    })
+}
+
+#[test]
+fn outside_controllers_run_through_an_episode_closed_loop_compare_and_a_study() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
+    let w = World::load(path).unwrap();
+    let tracker = pure_pursuit_gentle();
+    // an episode, stepped by hand
+    let cfg = EpisodeConfig {
+        tracker: tracker.clone(),
+        ..EpisodeConfig::from_world(&w)
+    };
+    let mut episode = Episode::new(&w, &cfg).unwrap();
+    let mut steps = 0;
+    while episode.step().is_none() {
+        steps += 1;
+    }
+    assert_eq!(episode.outcome(), Some(Outcome::Reached));
+    let r = episode.finish();
+    assert_eq!(r.summary.tracker, "pure-pursuit+gentle");
+    assert_eq!(r.ticks.len(), steps);
+    assert!(r.summary.collisions.is_empty());
+    // never faster than the lateral-acceleration limit allows on the turn
+    assert!(
+        r.ticks
+            .iter()
+            .all(|t| t.speed <= w.spec.ego.max_speed + 1e-9)
+    );
+    // compare --closed-loop
+    let cl = prrtc::study::closed_loop::closed_loop(
+        &w,
+        &[prrtc::planning::PlannerKind::Prrt.into(), straight_line()],
+        &tracker,
+        2,
+        w.safety_radius(),
+    );
+    assert_eq!(cl.planners[0].success_rate, 1.0, "{}", cl.table());
+    assert_eq!(
+        cl.planners[1].no_path, 2,
+        "no straight line around the corner"
+    );
+    // a study records the tracker in its manifest
+    let dir = std::env::temp_dir().join(format!("prrtc-plugin-tracker-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let opts = prrtc::study::sweep::StudyOptions {
+        worlds: vec![path.into()],
+        radii: vec![1.8],
+        seeds: 2,
+        planner: None,
+        tracker: Some(tracker),
+        disturbance: prrtc::study::manifest::DisturbancePreset::None,
+        jobs: 1,
+        shard: None,
+        out: dir.clone(),
+        progress: None,
+        max_new_episodes: None,
+    };
+    let report = prrtc::study::sweep::run_study(&opts).unwrap();
+    assert_eq!(report.ran, 2);
+    assert_eq!(report.summary[0].success_rate, 1.0);
+    let manifest = std::fs::read_to_string(dir.join("study.json")).unwrap();
+    assert!(
+        manifest.contains("\"tracker\": \"pure-pursuit+gentle\""),
+        "{manifest}"
+    );
+    // resuming with another tracker is refused
+    let other = prrtc::study::sweep::StudyOptions {
+        tracker: None,
+        ..opts
+    };
+    assert!(prrtc::study::sweep::run_study(&other).is_err());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A simplifier written here: keeps the raw tree-node path as it is.
+struct KeepRaw;
+
+impl PathSimplifier for KeepRaw {
+    fn name(&self) -> &str {
+        "keep-raw"
+    }
+
+    fn simplify(&self, _problem: &Problem, _checker: &Checker, sol: &mut Solution) {
+        if sol.status == PlanStatus::Solved {
+            sol.smoothed = sol.raw_path.iter().map(|s| P::new(s.x, s.y)).collect();
+            sol.reference = prrtc::path::ReferencePath::from_points(&sol.smoothed);
+        }
+    }
+}
+
+#[test]
+fn a_pipeline_takes_an_outside_simplifier_and_termination() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
+    let w = World::load(path).unwrap();
+    let problem = w.problem_at_start();
+    let spec: PlannerSpec = prrtc::planning::PlannerKind::Prrt.into();
+    let mut pipeline = Pipeline::of(&spec, &problem).with_simplifier(Box::new(KeepRaw));
+    let sol = pipeline.plan(&problem, 0);
+    assert_eq!(sol.status, PlanStatus::Solved);
+    let raw: Vec<P> = sol.raw_path.iter().map(|s| P::new(s.x, s.y)).collect();
+    assert_eq!(sol.smoothed, raw, "the outside simplifier was used");
+    // a caller's stop condition ends the plan after its first iterations
+    let calls = Arc::new(AtomicUsize::new(0));
+    let c = Arc::clone(&calls);
+    let stop = Termination::when(move || c.fetch_add(1, Ordering::Relaxed) >= 5);
+    let sol = pipeline.plan_until(&problem, 0, &stop);
+    assert_eq!(sol.status, PlanStatus::NoPath);
+    assert!(sol.stats.iterations <= 6, "{}", sol.stats.iterations);
 }

@@ -24,6 +24,7 @@ fn opts(out: &Path, jobs: usize, shard: Option<Shard>) -> StudyOptions {
         radii: vec![0.9, 1.8],
         seeds: 3,
         planner: None,
+        tracker: None,
         disturbance: DisturbancePreset::Light,
         jobs,
         shard,
@@ -478,6 +479,7 @@ fn closed_loop_comparison_counts_episodes() {
     let cl = prrtc::study::closed_loop::closed_loop(
         &w,
         &[PlannerKind::Prrtc.into()],
+        &Default::default(),
         2,
         w.safety_radius(),
     );

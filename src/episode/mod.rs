@@ -44,4 +44,6 @@ pub use expect::{ExpectationResult, check_expectations};
 pub use observer::{Metrics, Observer, PlanEvent, Recorder, TickEvent};
 pub use policy::{DefaultPolicy, MAX_FAILED_REPLANS, RETRY_TICKS, ReplanPolicy};
 pub use runner::{Episode, run_episode};
-pub use types::{EpisodeConfig, EpisodeResult, Outcome, Summary, Tick, Timing, mix};
+pub use types::{
+    EpisodeConfig, EpisodeResult, Outcome, Summary, Tick, Timing, TrackerFactory, TrackerSpec, mix,
+};

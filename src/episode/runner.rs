@@ -39,14 +39,15 @@ pub struct Episode<'w> {
 }
 
 impl<'w> Episode<'w> {
-    /// An episode of `world` with Stanley + MPC tracking and the default replan policy.
+    /// An episode of `world` with the config's tracker (by default Stanley + MPC) and the
+    /// default replan policy.
     pub fn new(world: &'w World, cfg: &EpisodeConfig) -> Result<Self, TrackingError> {
-        let spec = &world.spec;
-        let tracker = Tracker::new(&spec.tracker, &spec.ego, spec.sim.dt)?;
+        let tracker = cfg.tracker.build(world)?;
         Ok(Self::with_tracker(world, cfg, tracker))
     }
 
-    /// An episode of `world` tracked by `tracker` (any controllers).
+    /// An episode of `world` tracked by `tracker` (any controllers; the summary names it
+    /// after `cfg.tracker`).
     pub fn with_tracker(world: &'w World, cfg: &EpisodeConfig, tracker: Tracker) -> Self {
         let started = std::time::Instant::now();
         let spec = &world.spec;
@@ -285,6 +286,7 @@ impl<'w> Episode<'w> {
         let summary = Summary {
             world: self.world.name.clone(),
             planner: self.cfg.planner.name().into(),
+            tracker: self.cfg.tracker.name().into(),
             seed: self.cfg.seed,
             safety_radius_m: self.cfg.safety_radius,
             outcome,
@@ -320,10 +322,11 @@ impl<'w> Episode<'w> {
     }
 }
 
-/// Runs one episode with Stanley + MPC tracking.
+/// Runs one episode with the config's tracker.
 ///
 /// # Panics
-/// When the world's tracker parameters are invalid, which [`World`] validation rules out.
+/// When the tracker cannot be built: for the default Stanley + MPC, invalid tracker
+/// parameters, which [`World`] validation rules out.
 pub fn run_episode(world: &World, cfg: &EpisodeConfig) -> EpisodeResult {
     Episode::new(world, cfg)
         .expect("tracker parameters were validated with the world")

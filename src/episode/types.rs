@@ -1,10 +1,13 @@
 //! What an episode is asked to do and what it reports.
 
+use std::sync::Arc;
+
 use serde::Serialize;
 
 use crate::geometry::P;
 use crate::planning::{PlannerSpec, Solution};
 use crate::sim::Incident;
+use crate::tracking::{Tracker, TrackingError};
 use crate::world::World;
 
 /// What to run.
@@ -18,17 +21,77 @@ pub struct EpisodeConfig {
     pub safety_radius: f64,
     /// Predict moving obstacles at constant velocity over this horizon [s] when checking.
     pub predict_horizon_s: Option<f64>,
+    /// The tracker's controllers (any built-in or user-defined ones).
+    pub tracker: TrackerSpec,
 }
 
 impl EpisodeConfig {
-    /// The world's defaults: its planner, seed and safety radius; prediction over 3 s.
+    /// The world's defaults: its planner, seed and safety radius; prediction over 3 s;
+    /// Stanley + MPC.
     pub fn from_world(world: &World) -> Self {
         EpisodeConfig {
             planner: world.spec.planner.algorithm.into(),
             seed: world.spec.sim.seed,
             safety_radius: world.safety_radius(),
             predict_horizon_s: Some(3.0),
+            tracker: TrackerSpec::default(),
         }
+    }
+}
+
+/// Builds an episode's tracker from its world.
+pub type TrackerFactory = Arc<dyn Fn(&World) -> Result<Tracker, TrackingError> + Send + Sync>;
+
+/// A named tracker factory: what episodes, `compare --closed-loop` and studies take, so a
+/// controller written outside the crate runs wherever Stanley + MPC does.
+#[derive(Clone)]
+pub struct TrackerSpec {
+    name: String,
+    factory: TrackerFactory,
+}
+
+impl TrackerSpec {
+    /// A tracker named `name` built by `factory`.
+    pub fn new(
+        name: impl Into<String>,
+        factory: impl Fn(&World) -> Result<Tracker, TrackingError> + Send + Sync + 'static,
+    ) -> Self {
+        TrackerSpec {
+            name: name.into(),
+            factory: Arc::new(factory),
+        }
+    }
+
+    /// The name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// A new tracker for `world`.
+    pub fn build(&self, world: &World) -> Result<Tracker, TrackingError> {
+        (self.factory)(world)
+    }
+}
+
+impl Default for TrackerSpec {
+    /// Stanley steering + MPC speed with the world's tracker parameters (`stanley+mpc`).
+    fn default() -> Self {
+        TrackerSpec::new("stanley+mpc", |w: &World| {
+            Tracker::new(&w.spec.tracker, &w.spec.ego, w.spec.sim.dt)
+        })
+    }
+}
+
+impl PartialEq for TrackerSpec {
+    /// Trackers are known by name.
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name
+    }
+}
+
+impl std::fmt::Debug for TrackerSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "TrackerSpec({})", self.name)
     }
 }
 
@@ -111,6 +174,8 @@ pub struct Summary {
     pub world: String,
     /// Planner name.
     pub planner: String,
+    /// Tracker name (`stanley+mpc` by default).
+    pub tracker: String,
     /// Seed.
     pub seed: u64,
     /// Safety radius r_s [m].

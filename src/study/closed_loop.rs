@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::episode::{EpisodeConfig, Outcome, Summary, run_episode};
+use crate::episode::{EpisodeConfig, Outcome, Summary, TrackerSpec, run_episode};
 use crate::planning::PlannerSpec;
 use crate::world::World;
 
@@ -85,6 +85,7 @@ fn row(kind: &PlannerSpec, s: &[Summary]) -> ClosedLoopRow {
 pub fn closed_loop(
     world: &World,
     planners: &[PlannerSpec],
+    tracker: &TrackerSpec,
     runs: usize,
     safety_radius: f64,
 ) -> ClosedLoop {
@@ -96,6 +97,7 @@ pub fn closed_loop(
                 .map(|seed| {
                     let cfg = EpisodeConfig {
                         planner: k.clone(),
+                        tracker: tracker.clone(),
                         seed: seed as u64,
                         safety_radius,
                         ..EpisodeConfig::from_world(world)

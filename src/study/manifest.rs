@@ -178,6 +178,9 @@ pub struct WorldEntry {
     pub ego_width: f64,
 }
 
+/// The `study.json` format this build writes (2: `episodes.csv` has `escape_plans`).
+pub const MANIFEST_VERSION: u32 = 2;
+
 /// What a study directory holds (`study.json`): everything that fixes its episode set.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
@@ -191,6 +194,9 @@ pub struct Manifest {
     pub seeds: usize,
     /// Planner for every world; `None`: each world's own.
     pub planner: Option<String>,
+    /// Tracker for every world (`None`: Stanley + MPC).
+    #[serde(default)]
+    pub tracker: Option<String>,
     /// Disturbance preset.
     pub disturbance: DisturbancePreset,
     /// The slice this directory holds; `None`: all of it.

@@ -40,9 +40,6 @@ pub struct SummaryRow {
     pub timeout_rate: f64,
     /// Fraction that found no path.
     pub no_path_rate: f64,
-    /// Share of episodes that planned at least once at the escape radius w/2 (their start
-    /// was invalid under r_s; see `episode::ReplanPolicy`).
-    pub escape_rate: f64,
     /// Mean over episodes of the max cross-track error [m].
     pub cross_track_error_max_mean_m: f64,
     /// 5th percentile over episodes of the max cross-track error [m].
@@ -59,6 +56,9 @@ pub struct SummaryRow {
     pub time_to_goal_mean_s: f64,
     /// Mean first-plan path length [m].
     pub path_length_mean_m: f64,
+    /// Share of episodes that planned at least once at the escape radius w/2 (their start
+    /// was invalid under r_s; see `episode::ReplanPolicy`).
+    pub escape_rate: f64,
 }
 
 /// Wilson score interval for `k` successes of `n` at 95 % (z = 1.96).
@@ -125,7 +125,6 @@ pub fn summarize(m: &Manifest, rows: &[EpisodeRow]) -> Vec<SummaryRow> {
                 off_road_rate: rate(count("off_road")),
                 timeout_rate: rate(count("timeout")),
                 no_path_rate: rate(count("no_path")),
-                escape_rate: rate(g.iter().filter(|r| r.escape_plans > 0).count()),
                 cross_track_error_max_mean_m: mean(xmax.iter().copied()),
                 cross_track_error_max_p5_m: percentile(&xmax, 0.05),
                 cross_track_error_max_p95_m: percentile(&xmax, 0.95),
@@ -134,6 +133,7 @@ pub fn summarize(m: &Manifest, rows: &[EpisodeRow]) -> Vec<SummaryRow> {
                 min_clearance_min_m: clear.iter().copied().fold(f64::NAN, f64::min),
                 time_to_goal_mean_s: mean(g.iter().filter_map(|r| r.time_to_goal_s)),
                 path_length_mean_m: mean(g.iter().map(|r| r.path_length_m)),
+                escape_rate: rate(g.iter().filter(|r| r.escape_plans > 0).count()),
             }
         })
         .collect()

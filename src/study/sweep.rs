@@ -16,10 +16,11 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::manifest::{
-    DisturbancePreset, Manifest, Shard, StudyError, WorldEntry, episode_seed, io_err, sort_key,
+    DisturbancePreset, MANIFEST_VERSION, Manifest, Shard, StudyError, WorldEntry, episode_seed,
+    io_err, sort_key,
 };
 use super::summary::{SummaryRow, summarize, summary_csv, table};
-use crate::episode::{EpisodeConfig, run_episode};
+use crate::episode::{EpisodeConfig, TrackerSpec, run_episode};
 use crate::io::csvio::{self, Appender, EpisodeRow};
 use crate::planning::PlannerSpec;
 use crate::world::World;
@@ -35,6 +36,8 @@ pub struct StudyOptions {
     pub seeds: usize,
     /// Planner override.
     pub planner: Option<PlannerSpec>,
+    /// Tracker override (`None`: Stanley + MPC).
+    pub tracker: Option<TrackerSpec>,
     /// Disturbance preset.
     pub disturbance: DisturbancePreset,
     /// Worker threads (0 = all cores).
@@ -161,16 +164,25 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
         worlds.push(w);
     }
     let manifest = Manifest {
-        version: 1,
+        version: MANIFEST_VERSION,
         worlds: entries,
         radii: opts.radii.clone(),
         seeds: opts.seeds,
         planner: opts.planner.as_ref().map(|k| k.name().to_string()),
+        tracker: opts.tracker.as_ref().map(|t| t.name().to_string()),
         disturbance: opts.disturbance,
         shard: opts.shard,
     };
     std::fs::create_dir_all(&opts.out).map_err(io_err(&opts.out))?;
     if let Some(old) = read_manifest(&opts.out)? {
+        if old.version != MANIFEST_VERSION {
+            return Err(StudyError::Input(format!(
+                "{} holds a study in format {} (this prrtc writes format {MANIFEST_VERSION}); \
+                 rerun it into another --out",
+                opts.out.display(),
+                old.version
+            )));
+        }
         let comparable = Manifest {
             seeds: manifest.seeds,
             worlds: old
@@ -246,6 +258,9 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
             let mut cfg = EpisodeConfig::from_world(w);
             if let Some(k) = &opts.planner {
                 cfg.planner = k.clone();
+            }
+            if let Some(t) = &opts.tracker {
+                cfg.tracker = t.clone();
             }
             cfg.safety_radius = manifest.radii[ri];
             cfg.seed = episode_seed(&w.name, ri, si);
