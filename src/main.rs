@@ -43,7 +43,7 @@ enum Cmd {
     Plan {
         /// World file.
         world: PathBuf,
-        /// Planner: rrt, prrt, rrt-connect or prrtc.
+        /// Planner: rrt, prrt, rrt-connect, prrtc or hybrid-astar.
         #[arg(long, default_value = "prrtc")]
         planner: String,
         /// Random seed.

@@ -272,7 +272,8 @@ fn an_injected_state_constraint_is_respected_by_every_planner_and_the_smoother()
         StateValidityChecker::hit(&checker, &outside),
         Some(Hit::Constraint)
     );
-    for kind in prrtc::planning::PlannerKind::ALL {
+    // every built-in planner, hybrid-astar included
+    for kind in Registry::builtin().specs() {
         for seed in 0..3 {
             let sol = prrtc::planning::plan(kind, &problem, seed);
             assert_eq!(sol.status, PlanStatus::Solved, "{kind:?} seed {seed}");
@@ -298,10 +299,11 @@ fn an_injected_state_constraint_is_respected_by_every_planner_and_the_smoother()
     let mut p = w.problem_at_start();
     p.config.max_iterations = 300;
     p.constraint = Some(Constraint::new(|s: &State| !(30.0..31.0).contains(&s.x)));
-    for kind in prrtc::planning::PlannerKind::ALL {
+    for kind in Registry::builtin().specs() {
         assert_eq!(
             prrtc::planning::plan(kind, &p, 0).status,
-            PlanStatus::NoPath
+            PlanStatus::NoPath,
+            "{kind:?}"
         );
     }
 }

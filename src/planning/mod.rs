@@ -1,5 +1,6 @@
 //! Sampling-based planners: RRT, pRRT, RRT-Connect and the paper's pRRT-Connect with
-//! intermediate goals (`prrtc`), plus piecewise Bezier smoothing.
+//! intermediate goals (`prrtc`); Hybrid A* ([`hybrid_astar`], a deterministic search, for
+//! comparison); plus piecewise Bezier smoothing.
 //!
 //! The split follows OMPL: a [`Problem`] (ProblemDefinition) says what is known, a
 //! [`Checker`](validity::Checker) (StateValidityChecker / MotionValidator) says which states
@@ -15,9 +16,10 @@
 //! **Iterations** are counted as in the paper's table: one iteration is one sample drawn and
 //! one extension attempted, summed over every tree grown for the plan, failed attempts
 //! included. A greedy *connect* step (RRT-Connect) counts one iteration per extension
-//! attempt.
+//! attempt. Hybrid A* draws no samples: its iteration is one node expansion.
 
 pub mod bezier;
+pub mod hybrid_astar;
 pub mod join;
 pub mod params;
 pub mod pipeline;

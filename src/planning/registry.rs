@@ -4,6 +4,7 @@
 
 use std::sync::Arc;
 
+use super::hybrid_astar::{HybridAStar, HybridAStarParams};
 use super::params::{PlannerConfig, PlannerKind};
 use super::planner::Planner;
 use super::prrtc::{Prrtc, PrrtcParams};
@@ -117,14 +118,17 @@ impl Registry {
         Registry { specs: Vec::new() }
     }
 
-    /// The built-in planners: rrt, prrt, rrt-connect, prrtc.
+    /// The built-in planners: rrt, prrt, rrt-connect, prrtc (the [`PlannerKind`]s a world
+    /// file can name), then hybrid-astar.
     pub fn builtin() -> Self {
-        Registry {
-            specs: PlannerKind::ALL
-                .into_iter()
-                .map(PlannerSpec::from)
-                .collect(),
-        }
+        let mut specs: Vec<PlannerSpec> = PlannerKind::ALL
+            .into_iter()
+            .map(PlannerSpec::from)
+            .collect();
+        specs.push(PlannerSpec::new("hybrid-astar", |c| {
+            Box::new(HybridAStar::new(HybridAStarParams::from_config(c))) as Box<dyn Planner>
+        }));
+        Registry { specs }
     }
 
     /// Adds a planner; its name must be new.
@@ -169,14 +173,18 @@ mod tests {
     #[test]
     fn resolves_builtins_and_refuses_unknown_and_duplicate_names() {
         let mut r = Registry::builtin();
-        assert_eq!(r.names(), ["rrt", "prrt", "rrt-connect", "prrtc"]);
+        assert_eq!(
+            r.names(),
+            ["rrt", "prrt", "rrt-connect", "prrtc", "hybrid-astar"]
+        );
         let c = PlannerConfig::default();
         for n in r.names() {
             assert_eq!(r.resolve(n).unwrap().build(&c).name(), n);
         }
         let e = r.resolve("bogus").unwrap_err();
         assert!(
-            e.to_string().contains("rrt, prrt, rrt-connect, prrtc"),
+            e.to_string()
+                .contains("rrt, prrt, rrt-connect, prrtc, hybrid-astar"),
             "{e}"
         );
         assert_eq!(
