@@ -50,11 +50,14 @@ fn bench_plans(c: &mut Criterion) {
         let mut g = c.benchmark_group(format!("plan/{name}"));
         for kind in KINDS {
             let mut k = 0usize;
+            // one planner instance per planner and world, as in an episode or `compare`
+            // (it keeps which map cells are drivable across its plans)
+            let mut pipeline = planning::Pipeline::of(&kind.into(), &problem);
             g.bench_function(kind.name(), |b| {
                 b.iter(|| {
                     let seed = SEEDS[k % SEEDS.len()];
                     k += 1;
-                    black_box(planning::plan(kind, &problem, seed))
+                    black_box(pipeline.plan(&problem, seed))
                 })
             });
         }

@@ -599,16 +599,92 @@ fn resolve(files: &BTreeSet<String>, abs: &[String]) -> Option<String> {
         .find_map(|k| module_file(files, &abs[..k]))
 }
 
-/// Files whose imports count: all but the binary and test files.
+/// The modules the binary declares itself (`mod x;` in `main.rs`): their files belong to
+/// the binary, not to the library.
+fn binary_modules(files: &Files) -> BTreeSet<String> {
+    let Some(main) = files.get("main.rs") else {
+        return BTreeSet::new();
+    };
+    main.lines()
+        .filter_map(|l| {
+            let l = l.trim();
+            let rest = l
+                .strip_prefix("pub mod ")
+                .or_else(|| l.strip_prefix("mod "))?;
+            let name = rest.strip_suffix(';')?.trim();
+            (!name.is_empty() && name.chars().all(|c| c.is_alphanumeric() || c == '_'))
+                .then(|| name.to_string())
+        })
+        .flat_map(|m| [format!("{m}.rs"), format!("{m}/")])
+        .collect()
+}
+
+/// Files whose imports count: all but the binary (with its own modules) and test files.
 fn library_files(files: &Files) -> Files {
+    let binary = binary_modules(files);
     files
         .iter()
         .filter(|(k, _)| {
             let name = k.rsplit('/').next().unwrap_or(k);
-            k.as_str() != "main.rs" && !k.starts_with("bin/") && name != "tests.rs"
+            k.as_str() != "main.rs"
+                && !k.starts_with("bin/")
+                && name != "tests.rs"
+                && !binary
+                    .iter()
+                    .any(|b| *k == b || (b.ends_with('/') && k.starts_with(b)))
         })
         .map(|(k, v)| (k.clone(), v.clone()))
         .collect()
+}
+
+/// The top-level module of a file: `planning` for `planning/run.rs`, `geometry` for
+/// `geometry.rs`; `None` for the crate root.
+fn top_module(file: &str) -> Option<String> {
+    match file.split_once('/') {
+        Some((m, _)) => Some(m.to_string()),
+        None if file == "lib.rs" => None,
+        None => Some(file.trim_end_matches(".rs").to_string()),
+    }
+}
+
+/// The file graph collapsed to top-level modules (edges inside a module dropped).
+fn module_graph(g: &Graph) -> Graph {
+    let mut m = Graph::new();
+    for (from, to) in g {
+        let Some(a) = top_module(from) else { continue };
+        let edges = m.entry(a.clone()).or_default();
+        for (t, e) in to {
+            if let Some(b) = top_module(t)
+                && b != a
+            {
+                edges.entry(b).or_insert_with(|| Evidence {
+                    line: e.line,
+                    path: format!("{from}: {}", e.path),
+                });
+            }
+        }
+    }
+    m
+}
+
+fn check_module_dag(files: &Files) -> Result<(), String> {
+    let g = module_graph(&import_graph(files));
+    let cs = cycles(&g);
+    if cs.is_empty() {
+        return Ok(());
+    }
+    let mut m = format!("{} cycle(s) between top-level modules:\n", cs.len());
+    for c in &cs {
+        writeln!(m, "  {}", c.join(" <-> ")).unwrap();
+        for a in c {
+            for (b, e) in &g[a] {
+                if c.contains(b) {
+                    writeln!(m, "      {a} -> {b}   (line {}: {})", e.line, e.path).unwrap();
+                }
+            }
+        }
+    }
+    Err(m)
 }
 
 fn import_graph(files: &Files) -> Graph {
@@ -763,6 +839,40 @@ fn no_import_cycles_between_src_files() {
     if let Err(m) = check_no_cycles(&src_files()) {
         panic!("{m}");
     }
+}
+
+#[test]
+fn top_level_modules_depend_on_each_other_one_way() {
+    if let Err(m) = check_module_dag(&src_files()) {
+        panic!("{m}");
+    }
+}
+
+#[test]
+fn module_cycles_are_found_even_without_file_cycles() {
+    // io/a.rs -> render/b.rs and render/c.rs -> io/d.rs: no two files import each other,
+    // but io and render do
+    let t = files(&[
+        ("lib.rs", "pub mod io; pub mod render;"),
+        ("io/mod.rs", "pub mod a; pub mod d;"),
+        ("io/a.rs", "use crate::render::b::f;"),
+        ("io/d.rs", "pub fn g() {}"),
+        ("render/mod.rs", "pub mod b; pub mod c;"),
+        ("render/b.rs", "pub fn f() {}"),
+        ("render/c.rs", "use crate::io::d::g;"),
+    ]);
+    assert!(check_no_cycles(&t).is_ok());
+    let e = check_module_dag(&t).unwrap_err();
+    assert!(e.contains("io <-> render"), "{e}");
+    // the binary's own modules are not library modules
+    let t = files(&[
+        ("lib.rs", "pub mod a;"),
+        ("a.rs", "pub fn f() {}"),
+        ("main.rs", "mod progress;\nfn main() {}"),
+        ("progress.rs", "use crate::a::f;"),
+    ]);
+    assert!(!library_files(&t).contains_key("progress.rs"));
+    assert!(library_files(&t).contains_key("a.rs"));
 }
 
 // ---------------------------------------------------------------------------------------------
