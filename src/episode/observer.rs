@@ -1,4 +1,4 @@
-//! What the loop tells the outside: every plan, blocked path, tick, incident and the end,
+//! What the loop tells the outside: every plan, blocked path, tick and incident,
 //! through the [`Observer`] trait (rapier's `EventHandler` is the model). The episode's own
 //! metrics ([`Metrics`]) and recording ([`Recorder`]) are observers like any other.
 

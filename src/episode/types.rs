@@ -146,7 +146,7 @@ pub struct Tick {
     pub cmd_speed: f64,
     /// Commanded steering [rad].
     pub cmd_steer: f64,
-    /// Signed cross-track error of the front axle to the reference (+ left) [m].
+    /// Signed cross-track error of the rear axle to the planned path (+ left) [m].
     pub cross_track_error: f64,
     /// Clearance of the footprint to the nearest obstacle [m].
     pub clearance: f64,
@@ -204,9 +204,9 @@ pub struct Summary {
     pub replans: usize,
     /// Planning calls that returned no path.
     pub failed_plans: usize,
-    /// Plans made at the zero-margin radius w/2 because the start was invalid under r_s
-    /// (tracking error brought the car inside its margin; see [`super::ReplanPolicy`]).
-    /// Each is a counted event, never a silent change of r_s.
+    /// Plans made at the policy's escape radius (w/2 by default) because tracking error
+    /// brought the start inside an obstacle's margin under r_s (see
+    /// [`super::ReplanPolicy`]). Each is a counted event, never a silent change of r_s.
     pub escape_plans: usize,
     /// Sampling iterations over all plans.
     pub planning_iterations: usize,

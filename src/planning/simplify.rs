@@ -58,7 +58,7 @@ const MAX_SPLICE_ROUNDS: usize = 4;
 /// segments near each failing state (and their neighbours) are replaced by the dense raw
 /// states of those motions — the exact, checked arcs — and the rest is smoothed again
 /// between the spliced segments, whose end points are raw nodes; this is repeated up to
-/// [`MAX_SPLICE_ROUNDS`] times, after which the whole dense raw path is the reference.
+/// `MAX_SPLICE_ROUNDS` (4) times, after which the whole dense raw path is the reference.
 /// Returns the path and its fallback count: corners whose full-size piece was rejected,
 /// plus raw segments spliced in, plus one if the whole dense raw path was used.
 pub fn smooth_spliced(

@@ -22,10 +22,11 @@ pub struct TrackerOutput {
     /// Signed cross-track error of the rear axle (the ego reference point) to the planned
     /// path, positive = left of the path [m].
     pub cross_track: f64,
-    /// Signed cross-track error of the front axle to the front-axle reference Stanley
-    /// tracks, positive = left [m].
+    /// The lateral controller's own cross-track error, positive = left [m] (for Stanley,
+    /// the front axle's to the front-axle reference).
     pub front_cross_track: f64,
-    /// Heading error at the front-axle projection, wrap(path − vehicle) [rad].
+    /// The lateral controller's heading error, wrap(path − vehicle) [rad] (for Stanley, at
+    /// the front-axle projection).
     pub heading_error: f64,
     /// Progress: arclength of the rear-axle projection [m].
     pub progress_s: f64,
