@@ -101,6 +101,7 @@ pub struct State {
 /// Integrates the kinematic bicycle ẋ = v cos ψ, ẏ = v sin ψ, ψ̇ = v tan δ / L exactly
 /// (arcs of constant curvature) over `dt` [s] with constant speed `v` [m/s] and steering
 /// `delta` [rad]. Negative `v` drives backwards along the same arc family.
+#[inline]
 pub fn bicycle_step(s: &State, v: f64, delta: f64, wheelbase: f64, dt: f64) -> State {
     let kappa = delta.tan() / wheelbase;
     let d = v * dt;
@@ -113,6 +114,7 @@ pub fn bicycle_step(s: &State, v: f64, delta: f64, wheelbase: f64, dt: f64) -> S
 /// `sc` is `s.heading.sin_cos()` when the caller knows it; the returned pair is the new
 /// heading's sine and cosine when they came for free (wrapping left the heading's bits
 /// unchanged), so a caller stepping along one arc computes one sin/cos per step.
+#[inline]
 pub fn arc_step(
     s: &State,
     v: f64,

@@ -13,6 +13,7 @@ pub(super) struct CandBuf {
 impl CandBuf {
     const STACK: usize = 48;
 
+    #[inline]
     pub(super) fn new() -> Self {
         CandBuf {
             len: 0,
@@ -21,11 +22,13 @@ impl CandBuf {
         }
     }
 
+    #[inline]
     pub(super) fn clear(&mut self) {
         self.len = 0;
         self.heap = None;
     }
 
+    #[inline]
     pub(super) fn extend_from_slice(&mut self, v: &[u32]) {
         match &mut self.heap {
             Some(h) => h.extend_from_slice(v),
@@ -42,6 +45,7 @@ impl CandBuf {
     }
 
     /// Sorts and removes duplicates (as `sort_unstable` + `dedup`).
+    #[inline]
     pub(super) fn sort_dedup(&mut self) {
         match &mut self.heap {
             Some(h) => {
@@ -63,6 +67,7 @@ impl CandBuf {
         }
     }
 
+    #[inline]
     pub(super) fn as_slice(&self) -> &[u32] {
         match &self.heap {
             Some(h) => h,
@@ -71,6 +76,7 @@ impl CandBuf {
     }
 }
 
+#[inline]
 pub(super) fn cell_of(lo: P, cell: f64, nx: usize, ny: usize, x: f64, y: f64) -> (usize, usize) {
     let i = ((x - lo.x) / cell).floor();
     let j = ((y - lo.y) / cell).floor();

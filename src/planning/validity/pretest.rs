@@ -7,11 +7,13 @@ pub(super) const PRETEST_ABS: f64 = 1e-3;
 /// √(10·ε_f32) ≈ 1.1e-3 of the distance, so parry may report up to that much more.
 pub(super) const PRETEST_REL: f64 = 1e-2;
 
+#[inline]
 pub(super) fn sub(a: &[f64; 2], b: &[f64; 2]) -> [f64; 2] {
     [a[0] - b[0], a[1] - b[1]]
 }
 
 /// Squared distance from `p` to the segment `a`–`b`.
+#[inline]
 pub(super) fn point_segment_distance_sq(p: &[f64; 2], a: &[f64; 2], b: &[f64; 2]) -> f64 {
     let ab = sub(b, a);
     let ap = sub(p, a);
@@ -26,6 +28,7 @@ pub(super) fn point_segment_distance_sq(p: &[f64; 2], a: &[f64; 2], b: &[f64; 2]
 }
 
 /// Distance from `p` to the convex polygon `poly` (0 inside).
+#[inline]
 pub(super) fn point_polygon_distance(p: &[f64; 2], poly: &[[f64; 2]]) -> f64 {
     if convex_overlap(&[*p], poly) {
         return 0.0;
@@ -38,7 +41,9 @@ pub(super) fn point_polygon_distance(p: &[f64; 2], poly: &[[f64; 2]]) -> f64 {
 
 /// Whether two convex point sets (polygons, segments or points; vertices in order) overlap:
 /// no edge normal of either separates them.
+#[inline]
 pub(super) fn convex_overlap(a: &[[f64; 2]], b: &[[f64; 2]]) -> bool {
+    #[inline]
     fn separated(axes_of: &[[f64; 2]], a: &[[f64; 2]], b: &[[f64; 2]]) -> bool {
         let n = axes_of.len();
         if n < 2 {
@@ -64,6 +69,7 @@ pub(super) fn convex_overlap(a: &[[f64; 2]], b: &[[f64; 2]]) -> bool {
 }
 
 /// The edges of a convex point set in order (one for a segment).
+#[inline]
 pub(super) fn edges(v: &[[f64; 2]]) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
     let n = v.len();
     let m = if n == 2 { 1 } else { n };
@@ -71,6 +77,7 @@ pub(super) fn edges(v: &[[f64; 2]]) -> impl Iterator<Item = ([f64; 2], [f64; 2])
 }
 
 /// Distance between two convex point sets in order (0 when they overlap).
+#[inline]
 pub(super) fn convex_distance(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
     if convex_overlap(a, b) {
         return 0.0;
