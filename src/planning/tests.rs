@@ -9,11 +9,7 @@ use crate::vehicle::State;
 use crate::world::World;
 
 fn worlds() -> Vec<World> {
-    crate::world::world_files(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds"))
-        .unwrap()
-        .iter()
-        .map(|p| World::load(p).unwrap())
-        .collect()
+    crate::world::shipped_worlds()
 }
 
 /// Re-validates a solution at 4× finer resolution: the dense raw path and the smoothed path.

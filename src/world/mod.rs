@@ -212,6 +212,16 @@ impl World {
     }
 }
 
+/// Every shipped world (`worlds/*.ron`), loaded, for the unit tests of any module.
+#[cfg(test)]
+pub(crate) fn shipped_worlds() -> Vec<World> {
+    world_files(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds"))
+        .unwrap()
+        .iter()
+        .map(|p| World::load(p).unwrap())
+        .collect()
+}
+
 /// The `*.ron` files in `dir`, sorted by path (how the test suite and `prrtc check DIR`
 /// discover worlds).
 pub fn world_files(dir: impl AsRef<Path>) -> std::io::Result<Vec<PathBuf>> {

@@ -18,11 +18,7 @@ fn trace(sol: &Solution) -> &Trace {
 }
 
 fn worlds() -> Vec<World> {
-    crate::world::world_files(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds"))
-        .unwrap()
-        .iter()
-        .map(|p| World::load(p).unwrap())
-        .collect()
+    crate::world::shipped_worlds()
 }
 
 fn expects_path(w: &World) -> bool {
