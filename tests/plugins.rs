@@ -475,3 +475,82 @@ fn a_pipeline_takes_an_outside_simplifier_and_termination() {
     assert_eq!(sol.status, PlanStatus::NoPath);
     assert!(sol.stats.iterations <= 6, "{}", sol.stats.iterations);
 }
+
+/// Samples only the ego's lane of the straight road.
+struct LaneSamples {
+    x: (f64, f64),
+    y: (f64, f64),
+}
+
+impl prrtc::planning::SampleSource for LaneSamples {
+    fn sample(&self, rng: &mut PlanRng) -> Option<P> {
+        use rand::RngExt;
+        Some(P::new(
+            rng.random_range(self.x.0..self.x.1),
+            rng.random_range(self.y.0..self.y.1),
+        ))
+    }
+}
+
+/// An RRT with its own sampler, built from the crate's shared machinery (`Run`, `Tree`).
+struct LaneRrt;
+
+impl Planner for LaneRrt {
+    fn name(&self) -> &str {
+        "lane-rrt"
+    }
+
+    fn solve(
+        &mut self,
+        problem: &Problem,
+        checker: &Checker,
+        ptc: &Termination,
+        rng: &mut PlanRng,
+    ) -> Solution {
+        let mut run = Run::new(problem, rng, ptc);
+        if let Some(status) = run.precheck(checker) {
+            return run.fail(status);
+        }
+        let lane = LaneSamples {
+            x: (0.0, 70.0),
+            y: (0.5, 3.5),
+        };
+        let mut tree =
+            prrtc::planning::tree::Tree::with_steer(problem.start, false, problem.start_steer);
+        let budget = run.budget();
+        let reached = run.grow(&mut tree, checker, &lane, &problem.goal, budget);
+        run.record(&tree, "lane-rrt".into());
+        match reached {
+            Some(id) => {
+                let (raw, dense) = tree.path(id, checker, &run.steering);
+                run.finish(raw, dense, checker)
+            }
+            None => run.fail(PlanStatus::NoPath),
+        }
+    }
+}
+
+#[test]
+fn an_outside_planner_grows_trees_with_the_shared_machinery_and_its_own_sampler() {
+    let w = World::from_ron_str(&road(false)).unwrap();
+    let spec = PlannerSpec::new("lane-rrt", |_| Box::new(LaneRrt) as Box<dyn Planner>);
+    let problem = w.problem_at_start();
+    for seed in 0..5 {
+        let sol = prrtc::planning::plan(&spec, &problem, seed);
+        assert_eq!(sol.status, PlanStatus::Solved, "seed {seed}");
+        assert!(sol.stats.iterations > 1);
+        // every tree node came from the lane sampler: the tree stays in the right lane
+        assert!(
+            sol.trees[0].edges.iter().all(|(_, b)| b.y > -1.0),
+            "seed {seed}"
+        );
+    }
+    let cfg = EpisodeConfig {
+        planner: spec,
+        ..EpisodeConfig::from_world(&w)
+    };
+    assert_eq!(
+        prrtc::episode::run_episode(&w, &cfg).summary.outcome,
+        Outcome::Reached
+    );
+}

@@ -45,7 +45,7 @@ pub use planner::Planner;
 pub use problem::{Obstacle, Problem, Target};
 pub use registry::{PlannerFactory, PlannerSpec, Registry, RegistryError};
 pub use run::Run;
-pub use sampling::{DrivableCache, PlanRng, RRT_GOAL_BIAS, Sampler};
+pub use sampling::{DrivableCache, PlanRng, RRT_GOAL_BIAS, SampleSource, Sampler};
 pub use simplify::{PathSimplifier, PiecewiseBezier, SMOOTH_SPACING, piece_valid, polyline_states};
 pub use solution::{Details, PlanStatus, Solution, Stats, TreeRecord};
 pub use termination::Termination;

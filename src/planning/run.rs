@@ -6,7 +6,7 @@
 use std::time::Instant;
 
 use super::problem::{Problem, Target};
-use super::sampling::{self, DrivableCache, PlanRng, PpmCache, Sampler};
+use super::sampling::{self, DrivableCache, PlanRng, PpmCache, SampleSource, Sampler};
 use super::solution::{PlanStatus, Solution, Stats, TreeRecord};
 use super::termination::Termination;
 use super::tree::{Extend, Steering, Tree};
@@ -120,7 +120,7 @@ impl<'a> Run<'a> {
         &mut self,
         tree: &mut Tree,
         checker: &Checker,
-        sampler: &Sampler,
+        sampler: &impl SampleSource,
         target: &Target,
         max_iters: usize,
     ) -> Option<usize> {
@@ -135,7 +135,7 @@ impl<'a> Run<'a> {
         &mut self,
         tree: &mut Tree,
         checker: &Checker,
-        sampler: &Sampler,
+        sampler: &impl SampleSource,
         target: &Target,
         max_iters: usize,
         join: impl Fn(&Tree, usize) -> Option<usize>,

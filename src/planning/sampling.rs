@@ -28,6 +28,19 @@ pub enum Sampler {
     Ppm(ppm::Ppm),
 }
 
+/// A source of position samples for tree growth ([`super::Run::grow`]); a planner may bring
+/// its own (a lane-biased or a Halton sampler) instead of the built-in [`Sampler`].
+pub trait SampleSource {
+    /// One sample [m] (`None`: nothing left to sample; growth stops).
+    fn sample(&self, rng: &mut PlanRng) -> Option<P>;
+}
+
+impl SampleSource for Sampler {
+    fn sample(&self, rng: &mut PlanRng) -> Option<P> {
+        Sampler::sample(self, rng)
+    }
+}
+
 impl Sampler {
     /// One sample (`None` when the map has no drivable cell).
     pub fn sample(&self, rng: &mut PlanRng) -> Option<P> {
