@@ -18,6 +18,10 @@
 //!   (comparisons, safety-radius sweeps, figures).
 #![warn(missing_docs)]
 
+/// The `rand` this crate is built with ([`planning::PlanRng`] is its Xoshiro256++): a
+/// planner or sampler written outside the crate uses it through this re-export.
+pub use rand;
+
 pub mod episode;
 pub mod geometry;
 pub mod io;

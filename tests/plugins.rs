@@ -136,17 +136,14 @@ fn an_external_planner_plans_drives_compares_and_runs_a_study() {
     let world_file = dir.join("straight_road.ron");
     std::fs::write(&world_file, road(false)).unwrap();
     let opts = prrtc::study::sweep::StudyOptions {
-        worlds: vec![world_file],
-        radii: vec![0.9, 1.8],
-        seeds: 2,
         planner: Some(spec),
-        tracker: None,
-        disturbance: prrtc::study::manifest::DisturbancePreset::None,
         jobs: 1,
-        shard: None,
-        out: dir.join("study"),
-        progress: None,
-        max_new_episodes: None,
+        ..prrtc::study::sweep::StudyOptions::new(
+            vec![world_file],
+            vec![0.9, 1.8],
+            2,
+            dir.join("study"),
+        )
     };
     let report = prrtc::study::sweep::run_study(&opts).unwrap();
     assert_eq!(report.ran, 4);
@@ -213,11 +210,13 @@ impl LateralController for PurePursuit {
 struct Counts {
     plans: Arc<AtomicUsize>,
     ticks: Arc<AtomicUsize>,
+    plan_times: Arc<std::sync::Mutex<Vec<(usize, f64)>>>,
 }
 
 impl Observer for Counts {
-    fn on_plan(&mut self, _e: &PlanEvent<'_>) {
+    fn on_plan(&mut self, e: &PlanEvent<'_>) {
         self.plans.fetch_add(1, Ordering::Relaxed);
+        self.plan_times.lock().unwrap().push((e.tick, e.time));
     }
 
     fn on_tick(&mut self, _e: &TickEvent<'_>) {
@@ -244,6 +243,7 @@ fn an_external_lateral_controller_drives_an_episode_and_observers_see_it() {
     let mut episode = Episode::with_tracker(&w, &cfg, tracker);
     let counts = Counts::default();
     let (plans, ticks) = (Arc::clone(&counts.plans), Arc::clone(&counts.ticks));
+    let plan_times = Arc::clone(&counts.plan_times);
     episode.add_observer(Box::new(counts));
     let r = episode.run();
     let s = &r.summary;
@@ -253,6 +253,14 @@ fn an_external_lateral_controller_drives_an_episode_and_observers_see_it() {
     assert_eq!(calls.load(Ordering::Relaxed), r.ticks.len());
     assert_eq!(ticks.load(Ordering::Relaxed), r.ticks.len());
     assert_eq!(plans.load(Ordering::Relaxed), s.replans + 1);
+    // the summary names the tracker by its controllers, and plan events carry sim time
+    assert_eq!(s.tracker, "pure-pursuit+mpc");
+    for (tick, time) in plan_times.lock().unwrap().iter() {
+        assert!(
+            (time - *tick as f64 * w.spec.sim.dt).abs() < 1e-9,
+            "{tick} {time}"
+        );
+    }
     // a different controller drives a different trajectory than Stanley
     let stanley = prrtc::episode::run_episode(&w, &cfg);
     assert_ne!(stanley.ticks, r.ticks);
@@ -411,17 +419,9 @@ fn outside_controllers_run_through_an_episode_closed_loop_compare_and_a_study() 
     let dir = std::env::temp_dir().join(format!("prrtc-plugin-tracker-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let opts = prrtc::study::sweep::StudyOptions {
-        worlds: vec![path.into()],
-        radii: vec![1.8],
-        seeds: 2,
-        planner: None,
         tracker: Some(tracker),
         disturbance: prrtc::study::manifest::DisturbancePreset::None,
-        jobs: 1,
-        shard: None,
-        out: dir.clone(),
-        progress: None,
-        max_new_episodes: None,
+        ..prrtc::study::sweep::StudyOptions::new(vec![path.into()], vec![1.8], 2, dir.clone())
     };
     let report = prrtc::study::sweep::run_study(&opts).unwrap();
     assert_eq!(report.ran, 2);

@@ -10,8 +10,10 @@ use crate::tracking::TrackerOutput;
 
 /// One planning call of the loop.
 pub struct PlanEvent<'a> {
-    /// Loop tick of the call.
+    /// Loop tick of the call (0-based).
     pub tick: usize,
+    /// Simulated time of the call, `tick × sim.dt` [s].
+    pub time: f64,
     /// The problem planned (at the radius actually used).
     pub problem: &'a Problem,
     /// The plan.
@@ -34,6 +36,10 @@ pub struct TickEvent<'a> {
 }
 
 /// Receives the loop's events; every method defaults to doing nothing.
+///
+/// The episode owns its observers ([`super::Episode::add_observer`]) and drops them when it
+/// finishes: to read what one collected, share its state with the caller (an
+/// `Rc<RefCell<_>>` or an `Arc` of atomics), as `tests/plugins.rs` does.
 pub trait Observer {
     /// A planning call returned.
     fn on_plan(&mut self, _event: &PlanEvent<'_>) {}

@@ -47,7 +47,7 @@ impl<'w> Episode<'w> {
     }
 
     /// An episode of `world` tracked by `tracker` (any controllers; the summary names it
-    /// after `cfg.tracker`).
+    /// by its controllers, [`Tracker::name`]).
     pub fn with_tracker(world: &'w World, cfg: &EpisodeConfig, tracker: Tracker) -> Self {
         let started = std::time::Instant::now();
         let spec = &world.spec;
@@ -174,6 +174,7 @@ impl<'w> Episode<'w> {
             let wall_ms = t0.elapsed().as_secs_f64() * 1000.0;
             let event = PlanEvent {
                 tick,
+                time: self.sim.time(),
                 problem: &problem,
                 solution: &sol,
                 invalid_start: invalid_start.as_ref(),
@@ -286,7 +287,7 @@ impl<'w> Episode<'w> {
         let summary = Summary {
             world: self.world.name.clone(),
             planner: self.cfg.planner.name().into(),
-            tracker: self.cfg.tracker.name().into(),
+            tracker: self.tracker.name(),
             seed: self.cfg.seed,
             safety_radius_m: self.cfg.safety_radius,
             outcome,

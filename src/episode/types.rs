@@ -174,7 +174,7 @@ pub struct Summary {
     pub world: String,
     /// Planner name.
     pub planner: String,
-    /// Tracker name (`stanley+mpc` by default).
+    /// Tracker name: its controllers' names joined by `+` (`stanley+mpc` by default).
     pub tracker: String,
     /// Seed.
     pub seed: u64,

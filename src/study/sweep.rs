@@ -52,6 +52,26 @@ pub struct StudyOptions {
     pub max_new_episodes: Option<usize>,
 }
 
+impl StudyOptions {
+    /// A study of `worlds` × `radii` [m] × `seeds` into `out`: each world's own planner,
+    /// Stanley + MPC, each world's own disturbances, all cores, no shard, no progress output.
+    pub fn new(worlds: Vec<PathBuf>, radii: Vec<f64>, seeds: usize, out: PathBuf) -> Self {
+        StudyOptions {
+            worlds,
+            radii,
+            seeds,
+            planner: None,
+            tracker: None,
+            disturbance: DisturbancePreset::World,
+            jobs: 0,
+            shard: None,
+            out,
+            progress: None,
+            max_new_episodes: None,
+        }
+    }
+}
+
 /// What a study run did.
 #[derive(Debug, Clone)]
 pub struct StudyReport {

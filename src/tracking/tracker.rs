@@ -121,6 +121,11 @@ impl Tracker {
         self.path.as_ref()
     }
 
+    /// The tracker's name: its controllers' names joined by `+` (e.g. `stanley+mpc`).
+    pub fn name(&self) -> String {
+        format!("{}+{}", self.lateral.name(), self.longitudinal.name())
+    }
+
     /// The lateral controller.
     pub fn lateral(&self) -> &dyn LateralController {
         self.lateral.as_ref()
