@@ -55,8 +55,16 @@ pub struct PlannerConfig {
     pub max_time_ms: Option<f64>,
     /// Integration time δT of one extension [s].
     pub step_time: f64,
-    /// Number of steering inputs tried per extension (odd, spread over ±δ_max).
+    /// Number of steering inputs tried per lattice extension (odd, spread over ±δ_max).
     pub steer_samples: usize,
+    /// Speed at which an exploring motion's steering change must be trackable [m/s]: the
+    /// steering may change by max_steer_rate / `manoeuvre_speed` per metre of path (capped
+    /// at the tree speed), a car slowed to this speed can follow it.
+    pub manoeuvre_speed: f64,
+    /// Probability that an iteration's extension explores with a random control and
+    /// duration instead of the steering lattice (in [0, 1]; 0 = lattice only, which gives up
+    /// probabilistic completeness).
+    pub explore_fraction: f64,
     /// Speed used to grow the trees [m/s]; `None`: the ego max speed.
     pub tree_speed: Option<f64>,
     /// PPM goal bias λ (0 = uniform sampling).
@@ -89,6 +97,8 @@ impl Default for PlannerConfig {
             max_time_ms: None,
             step_time: 0.4,
             steer_samples: 7,
+            manoeuvre_speed: 1.5,
+            explore_fraction: 0.1,
             tree_speed: None,
             bias: 1000.0,
             sigma: 0.05,

@@ -105,7 +105,7 @@ impl Planner for RrtConnect {
                 (&mut bwd, &mut fwd)
             };
             let goal_t = if forward_turn { problem.goal } else { nowhere };
-            match a.extend(sample, checker, &run.steering, &goal_t) {
+            match a.step(sample, checker, &run.steering, &goal_t, run.rng) {
                 Extend::Trapped => {}
                 Extend::Reached(id) => {
                     // the forward tree landed in the destination disc

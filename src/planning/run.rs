@@ -141,10 +141,10 @@ impl<'a> Run<'a> {
         join: impl Fn(&Tree, usize) -> Option<usize>,
     ) -> Option<(usize, Option<usize>)> {
         let stop = self.within(max_iters);
-        while !stop.should_stop(self.iterations) && !tree.stuck() {
+        while !stop.should_stop(self.iterations) {
             self.iterations += 1;
             let sample = sampler.sample(self.rng)?;
-            match tree.extend(sample, checker, &self.steering, target) {
+            match tree.step(sample, checker, &self.steering, target, self.rng) {
                 Extend::Trapped => {}
                 Extend::Advanced(id) => {
                     if let Some(j) = join(tree, id) {

@@ -14,8 +14,11 @@ use crate::vehicle::State;
 pub enum PlanStatus {
     /// A valid path was found.
     Solved,
-    /// The iteration (or time) budget ran out.
+    /// The iteration (or time) budget ran out without a path.
     NoPath,
+    /// A resolution-complete search (Hybrid A*) proved that there is no path: none at its
+    /// finest resolution, or none at all when the destination is unreachable in its 2-D grid.
+    Infeasible,
     /// The start state is invalid (collides, off the road).
     InvalidStart,
     /// The destination is unusable (inside an obstacle or off the road).
@@ -28,6 +31,7 @@ impl PlanStatus {
         match self {
             PlanStatus::Solved => "solved",
             PlanStatus::NoPath => "no_path",
+            PlanStatus::Infeasible => "infeasible",
             PlanStatus::InvalidStart => "invalid_start",
             PlanStatus::InvalidGoal => "invalid_goal",
         }

@@ -394,6 +394,13 @@ pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
         if let Some(v) = p.tree_speed {
             c.positive("tree_speed", v);
         }
+        c.positive("manoeuvre_speed", p.manoeuvre_speed);
+        if !(0.0..=1.0).contains(&p.explore_fraction) {
+            c.fail_at(
+                "explore_fraction",
+                format!("must be in [0, 1], got {}", p.explore_fraction),
+            );
+        }
         c.non_negative("bias", p.bias);
         c.positive("sigma", p.sigma);
         c.positive("ppm_cell", p.ppm_cell);

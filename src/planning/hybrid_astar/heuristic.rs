@@ -48,6 +48,46 @@ pub fn dubins_length(a: &State, b: &State, rho: f64) -> f64 {
     }
 }
 
+/// A lower bound of the length of any forward path from `a` that reaches the disc of radius
+/// `radius` [m] around `p` at any heading and never turns tighter than `rho` [m].
+///
+/// The shortest bounded-curvature path from a pose to a point with free final heading is a
+/// turn followed by a straight (CS) when the point lies outside that turn's circle, and two
+/// turns (CC) otherwise (Dubins 1957; Bui, Boissonnat, Souères & Laumond 1994). This is the
+/// shorter CS length over the turns whose circle excludes `p`, or the straight-line distance
+/// (a lower bound of CC) when a circle contains it, less `radius`.
+pub fn dubins_to_point(a: &State, p: P, radius: f64, rho: f64) -> f64 {
+    use std::f64::consts::TAU;
+    let straight = (p.x - a.x).hypot(p.y - a.y);
+    if rho <= 0.0 || !rho.is_finite() {
+        return (straight - radius).max(0.0);
+    }
+    let (sn, cs) = a.heading.sin_cos();
+    let mut best = f64::INFINITY;
+    for side in [1.0f64, -1.0] {
+        // centre of the turn to the left (+1) or right (−1)
+        let c = P::new(a.x - side * rho * sn, a.y + side * rho * cs);
+        let d = (p - c).norm();
+        if d < rho {
+            best = best.min(straight);
+            continue;
+        }
+        let t = (d * d - rho * rho).max(0.0).sqrt();
+        let beta = (rho / d).clamp(-1.0, 1.0).acos();
+        let phi0 = (a.y - c.y).atan2(a.x - c.x);
+        let phip = (p.y - c.y).atan2(p.x - c.x);
+        let arc = if side > 0.0 {
+            (phip - beta - phi0).rem_euclid(TAU)
+        } else {
+            (phi0 - phip - beta).rem_euclid(TAU)
+        };
+        // an arc of (almost) a full turn is a rounding of a zero-length one
+        let arc = if arc > TAU - 1e-9 { 0.0 } else { arc };
+        best = best.min(rho * arc + t);
+    }
+    (best - radius).max(0.0)
+}
+
 /// Distances on a 2-D grid from the destination over the cells the rear axle can occupy.
 ///
 /// A cell is *free* when the disc of radius r_in + margin − h√2 around its centre keeps

@@ -65,7 +65,6 @@ pub mod trace;
 use std::sync::Arc;
 
 pub use self::params::HybridAStarParams;
-use self::search::Search;
 pub use self::trace::{Ending, Trace};
 use super::planner::Planner;
 use super::problem::Problem;
@@ -115,7 +114,7 @@ impl Planner for HybridAStar {
             sol.details = Some(Arc::new(trace));
             return sol;
         }
-        Search::new(self.params, problem, checker).solve(run)
+        search::solve(self.params, problem, checker, run)
     }
 }
 

@@ -33,6 +33,12 @@ pub struct HybridAStarParams {
     pub turn_penalty: f64,
     /// Cost of changing the steering (see `turn_penalty`). Default 0.1.
     pub change_penalty: f64,
+    /// Weight w of the heuristic in the open set's order f = g + w·h (weighted A*; w = 1
+    /// is plain A*). Default 2.0.
+    pub heuristic_weight: f64,
+    /// How often the search is repeated at a finer resolution (cells and primitives halved)
+    /// when the open set empties without a path. Default 2 (cells 1, 0.5, 0.25 m).
+    pub refinements: usize,
 }
 
 impl Default for HybridAStarParams {
@@ -55,6 +61,8 @@ impl HybridAStarParams {
             analytic_max_turn: std::f64::consts::PI,
             turn_penalty: 0.05,
             change_penalty: 0.1,
+            heuristic_weight: 2.0,
+            refinements: 2,
         }
     }
 }

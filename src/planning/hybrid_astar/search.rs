@@ -6,7 +6,7 @@ use std::collections::{BinaryHeap, HashMap};
 use std::sync::Arc;
 
 use super::analytic::{self, Analytic};
-use super::heuristic::{Holonomic, dubins_length};
+use super::heuristic::{Holonomic, dubins_length, dubins_to_point};
 use super::params::HybridAStarParams;
 use super::trace::{Ending, Trace};
 use crate::planning::join::join_radius;
@@ -140,7 +140,9 @@ impl<'p> Search<'p> {
         if !h2.is_finite() {
             return f64::INFINITY;
         }
-        h2.max(dubins_length(s, &self.goal, self.rho_h))
+        // the goal is the destination disc at any heading (see `push_goal`)
+        let g = &self.problem.goal;
+        h2.max(dubins_to_point(s, g.pos, g.radius, self.rho_h))
     }
 
     /// Cost of driving `len` [m] with steering `steer` after steering `prev` [rad].
@@ -192,16 +194,22 @@ impl<'p> Search<'p> {
             },
         );
         self.trace.generated += 1;
-        self.open.push(Open { f: h, h, id: 0 });
+        self.open.push(Open {
+            f: self.p.heuristic_weight * h,
+            h,
+            id: 0,
+        });
         true
     }
 
-    /// Searches, records the explored tree and ends `run` with the path or `NoPath`, the
-    /// [`Trace`] in the solution's details.
-    pub(super) fn solve(mut self, mut run: Run) -> Solution {
-        let found = self.search(&mut run);
+    /// Records the explored tree and ends `run` with the path to `found`, or without one
+    /// (`Infeasible` when the search proved there is none at its resolution, `NoPath` when
+    /// the budget ran out), the [`Trace`] in the solution's details; `before` are the
+    /// expansions of coarser searches that came first.
+    fn finish(mut self, found: Option<usize>, mut run: Run, before: usize) -> Solution {
         let tree = self.tree();
         run.record(&tree, "hybrid-astar explored".to_string());
+        self.trace.expansions += before;
         let mut trace = self.trace.clone();
         let mut sol = match found {
             Some(id) => {
@@ -213,7 +221,10 @@ impl<'p> Search<'p> {
                     .map(|t| raw.len() - 1 - t.nodes.len());
                 run.finish(raw, dense, self.checker)
             }
-            None => run.fail(PlanStatus::NoPath),
+            None => run.fail(match trace.ending {
+                Ending::Exhausted | Ending::Unreachable => PlanStatus::Infeasible,
+                _ => PlanStatus::NoPath,
+            }),
         };
         sol.details = Some(Arc::new(trace));
         sol
@@ -385,7 +396,11 @@ impl<'p> Search<'p> {
             },
         );
         self.trace.generated += 1;
-        self.open.push(Open { f: g + h, h, id });
+        self.open.push(Open {
+            f: g + self.p.heuristic_weight * h,
+            h,
+            id,
+        });
     }
 
     /// The raw and dense path to node `id`.
@@ -439,6 +454,40 @@ impl<'p> Search<'p> {
     }
 }
 
+/// Searches `problem` at the resolution of `params` and, while the open set empties without
+/// a path, again at finer ones: cells and primitive duration halved, up to
+/// `params.refinements` times, within one budget. The coarser searches' trees are kept for
+/// pictures.
+pub(super) fn solve(
+    params: HybridAStarParams,
+    problem: &Problem,
+    checker: &Checker,
+    mut run: Run,
+) -> Solution {
+    let mut p = params;
+    let mut before = 0;
+    for level in 0.. {
+        let mut search = Search::new(p, problem, checker);
+        search.trace.refinements = level;
+        let found = search.search(&mut run);
+        if found.is_some()
+            || search.trace.ending != Ending::Exhausted
+            || level >= params.refinements
+            || run.exhausted()
+        {
+            return search.finish(found, run, before);
+        }
+        run.record(
+            &search.tree(),
+            format!("hybrid-astar explored, {} m cells (exhausted)", p.cell),
+        );
+        before += search.trace.expansions;
+        p.cell /= 2.0;
+        p.step_time /= 2.0;
+    }
+    unreachable!("the loop returns at the last level")
+}
+
 /// The primitives' steering set and duration for `params` on `problem`.
 pub(super) fn primitives(params: &HybridAStarParams, problem: &Problem) -> Steering {
     let mut steering = Steering::from_problem(problem);
@@ -451,6 +500,8 @@ pub(super) fn primitives(params: &HybridAStarParams, problem: &Problem) -> Steer
     let speed = steering.speed.max(1e-3);
     steering.speed = speed;
     steering.dt = params.step_time.max(min_len / speed);
-    steering.max_change = problem.vehicle.max_steer_rate * steering.dt;
+    // the steering may change by max_steer_rate / manoeuvre_speed per metre of primitive
+    // (a car slowed to the manoeuvre speed follows it; the change penalty prices it)
+    steering.max_change = steering.per_metre * speed * steering.dt;
     steering
 }

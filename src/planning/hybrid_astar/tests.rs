@@ -120,7 +120,7 @@ fn narrow_passage_no_path_is_proven_unreachable() {
     ))
     .unwrap();
     let sol = plan(spec(), &w.problem_at_start(), 0);
-    assert_eq!(sol.status, PlanStatus::NoPath);
+    assert_eq!(sol.status, PlanStatus::Infeasible);
     assert_eq!(trace(&sol).ending, Ending::Unreachable);
     assert_eq!(sol.stats.iterations, 0);
     // the same geometry at the default safety radius has a path
@@ -149,15 +149,20 @@ fn a_dead_end_empties_the_open_set() {
     let w = World::from_ron_str(src).unwrap();
     let p = w.problem_at_start();
     let sol = plan(spec(), &p, 0);
-    assert_eq!(sol.status, PlanStatus::NoPath);
+    assert_eq!(sol.status, PlanStatus::Infeasible);
     let t = trace(&sol);
     assert_eq!(t.ending, Ending::Exhausted, "{t:?}");
     assert!(
         t.expansions > 10 && t.expansions < p.config.max_iterations,
         "{t:?}"
     );
-    assert_eq!(sol.trees.len(), 1);
-    assert_eq!(sol.trees[0].edges.len() + 1, t.expansions);
+    // exhausted at every resolution: one explored tree per search, each expansion an edge
+    // (but each search's root)
+    let levels = HybridAStarParams::default().refinements + 1;
+    assert_eq!(t.refinements + 1, levels, "{t:?}");
+    assert_eq!(sol.trees.len(), levels);
+    let edges: usize = sol.trees.iter().map(|t| t.edges.len() + 1).sum();
+    assert_eq!(edges, t.expansions);
 }
 
 #[test]
@@ -264,4 +269,46 @@ fn dubins_heuristic_is_zero_at_the_goal_and_straight_on_a_line() {
     };
     assert!(heuristic::dubins_length(&b, &a, 3.95) > 10.0);
     assert!(heuristic::dubins_length(&a, &c, 3.95) > 10.0 + 3.95);
+}
+
+#[test]
+fn dubins_to_a_point_is_a_lower_bound_of_sampled_paths() {
+    use crate::geometry::P;
+    use heuristic::dubins_to_point;
+    let a = State {
+        x: 0.0,
+        y: 0.0,
+        heading: 0.0,
+        speed: 0.0,
+    };
+    let rho = 3.95;
+    // straight ahead: the distance; behind: at least a half turn; at a quarter circle's end
+    // on the left: the quarter arc
+    assert!((dubins_to_point(&a, P::new(10.0, 0.0), 0.0, rho) - 10.0).abs() < 1e-9);
+    assert!((dubins_to_point(&a, P::new(10.0, 0.0), 1.0, rho) - 9.0).abs() < 1e-9);
+    let q = dubins_to_point(&a, P::new(rho, rho), 0.0, rho);
+    assert!((q - rho * std::f64::consts::FRAC_PI_2).abs() < 1e-6, "{q}");
+    assert!(dubins_to_point(&a, P::new(-10.0, 0.0), 0.0, rho) > 10.0 + rho);
+    // every constant-curvature-then-straight path sampled ends no nearer than the bound says
+    let l = 2.7;
+    for k in 0..400 {
+        let steer = -0.6 + 1.2 * (k % 20) as f64 / 19.0;
+        let len = 0.5 * (k / 20) as f64;
+        let mut s = a;
+        let mut driven = 0.0;
+        for _ in 0..20 {
+            s = crate::vehicle::bicycle_step(&s, 1.0, steer, l, len / 20.0);
+            driven += len / 20.0;
+            for extra in [0.0, 3.0, 7.0] {
+                let (sn, cs) = s.heading.sin_cos();
+                let p = P::new(s.x + extra * cs, s.y + extra * sn);
+                let b = dubins_to_point(&a, p, 0.0, l / 0.6f64.tan());
+                assert!(
+                    b <= driven + extra + 1e-6,
+                    "bound {b} > length {}",
+                    driven + extra
+                );
+            }
+        }
+    }
 }

@@ -37,4 +37,6 @@ pub struct Trace {
     pub analytic_from: Option<usize>,
     /// Free cells of the 2-D heuristic grid, and its cell side [m].
     pub heuristic_cells: (usize, f64),
+    /// Finer searches that followed an exhausted one (0: the first resolution ended it).
+    pub refinements: usize,
 }

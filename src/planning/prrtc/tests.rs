@@ -32,7 +32,7 @@ fn through_the_car() -> (Problem, Part, Steering) {
 }
 
 #[test]
-fn a_tree_facing_the_car_is_stuck_and_stops_growing() {
+fn a_tree_facing_the_car_exhausts_its_lattice_and_keeps_exploring() {
     let (problem, _, steering) = through_the_car();
     let car = Checker::new(&problem, &[0]);
     let free = Checker::new(&problem, &[]);
@@ -62,14 +62,16 @@ fn a_tree_facing_the_car_is_stuck_and_stops_growing() {
         assert_eq!(r, Extend::Trapped);
     }
     assert_eq!(t.len(), 1);
-    // the planner's growth loop stops at once on a stuck tree
+    // no rule makes a tree finite: the growth loop goes on with exploring motions (random
+    // steering and length) until its budget is spent, and every node it adds is valid
     let mut rng = <crate::planning::PlanRng as rand::SeedableRng>::seed_from_u64(1);
     let ptc = Termination::from_config(&problem.config);
     let cache = DrivableCache::default();
     let mut run = Run::new(&problem, &mut rng, &ptc).with_cache(&cache);
     let sampler = run.sampler(target.pos, &[0], true);
     assert_eq!(run.grow(&mut t, &car, &sampler, &target, 100), None);
-    assert_eq!(run.iterations, 0);
+    assert_eq!(run.iterations, 100);
+    assert!(t.nodes().iter().all(|n| car.valid(&n.state)));
 }
 
 #[test]

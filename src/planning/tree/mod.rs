@@ -24,6 +24,12 @@
 
 use kiddo::{MutableKdTree, SquaredEuclidean};
 
+mod explore;
+mod index;
+
+pub use self::index::HEADING_WEIGHT;
+use self::index::{kd_add, state_key};
+
 use super::problem::Target;
 use super::validity::Checker;
 use crate::geometry::P;
@@ -46,8 +52,12 @@ pub struct Node {
 /// Candidates considered by [`Tree::nearest_aligned`].
 pub const NEAREST_K: usize = 8;
 
-/// Failed extensions after which a node is no longer offered as a nearest neighbour.
+/// Failed extensions after which a node is no longer offered as a nearest neighbour for
+/// lattice extensions (it stays available to exploring ones).
 pub const MAX_TRAPS: u8 = 3;
+
+/// Shortest exploring motion as a fraction of one lattice motion.
+pub const MIN_EXPLORE_FRACTION: f64 = 0.2;
 
 /// Result of one extension attempt.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -69,8 +79,17 @@ pub struct Steering {
     pub speed: f64,
     /// Integration time δT [s].
     pub dt: f64,
-    /// Largest steering change between consecutive motions, max_steer_rate·δT [rad].
+    /// Largest steering change between consecutive lattice motions, max_steer_rate·δT [rad].
     pub max_change: f64,
+    /// Largest steering angle [rad].
+    pub max_steer: f64,
+    /// Largest steering change per metre of the motion that follows it, for exploring
+    /// motions: max_steer_rate / `manoeuvre_speed` [rad/m].
+    pub per_metre: f64,
+    /// Shortest exploring motion [m].
+    pub min_len: f64,
+    /// Probability that an iteration's extension is an exploring one ([`Tree::step`]).
+    pub explore: f64,
 }
 
 impl Steering {
@@ -85,12 +104,22 @@ impl Steering {
                 .map(|k| -dmax + 2.0 * dmax * k as f64 / (n - 1) as f64)
                 .collect()
         };
+        let speed = p.config.tree_speed.unwrap_or(p.vehicle.max_speed);
         Steering {
             steers,
-            speed: p.config.tree_speed.unwrap_or(p.vehicle.max_speed),
+            speed,
             dt: p.config.step_time,
             max_change: p.vehicle.max_steer_rate * p.config.step_time,
+            max_steer: dmax,
+            per_metre: p.vehicle.max_steer_rate / p.config.manoeuvre_speed.min(speed),
+            min_len: MIN_EXPLORE_FRACTION * speed * p.config.step_time,
+            explore: p.config.explore_fraction,
         }
+    }
+
+    /// Length of one lattice motion, tree speed × δT [m].
+    pub fn step_len(&self) -> f64 {
+        self.speed * self.dt
     }
 
     /// Bit mask of the steering candidates reachable from a motion with steering `prev`
@@ -115,6 +144,9 @@ impl Steering {
 pub struct Tree {
     nodes: Vec<Node>,
     kd: MutableKdTree<f64, 2>,
+    /// Every node, by (x, y, w·cos ψ, w·sin ψ) with w = [`HEADING_WEIGHT`]: the index of
+    /// exploring extensions, which no node ever leaves.
+    states: MutableKdTree<f64, 4>,
     /// kd-tree coordinates of each node and how often extension from it was trapped.
     keys: Vec<([f64; 2], u8)>,
     /// Per node, the steering candidates already used for a child (bit k = steer k).
@@ -143,6 +175,7 @@ impl Tree {
         let mut t = Tree {
             nodes: Vec::new(),
             kd: MutableKdTree::default(),
+            states: MutableKdTree::default(),
             keys: Vec::new(),
             used: Vec::new(),
             live: 0,
@@ -162,7 +195,8 @@ impl Tree {
     fn push(&mut self, n: Node) -> usize {
         let id = self.nodes.len();
         self.nodes.push(n);
-        let (p, added) = kd_add(&mut self.kd, n.state.x, n.state.y, id);
+        let (p, added) = kd_add(&mut self.kd, [n.state.x, n.state.y], id);
+        kd_add(&mut self.states, state_key(&n.state), id);
         self.keys.push((p, if added { 0 } else { u8::MAX }));
         self.used.push(0);
         if added {
@@ -225,8 +259,9 @@ impl Tree {
         true
     }
 
-    /// Whether the tree can no longer grow: every node but the root has left the index
-    /// and every motion allowed from the root has been tried.
+    /// Whether no *lattice* extension can succeed any more: every node but the root has left
+    /// the lattice index and every lattice motion allowed from the root has been tried.
+    /// Exploring extensions ([`Tree::explore`]) still grow such a tree: no tree is finite.
     pub fn stuck(&self) -> bool {
         self.live <= 1 && self.root_exhausted
     }
@@ -433,7 +468,7 @@ impl Tree {
         // steering may change by at most max_steer_rate·δT from the parent's motion
         let prev = self.nodes[near].steer;
         let allowed = steering.allowed_mask(prev);
-        let mut cands: Vec<(f64, usize, f64, State)> = steering
+        let mut cands: Vec<(f64, usize, f64)> = steering
             .steers
             .iter()
             .enumerate()
@@ -441,54 +476,75 @@ impl Tree {
             .map(|(k, &d)| {
                 let e = crate::vehicle::bicycle_step(&from, v, d, l, steering.dt);
                 let dist = (P::new(e.x, e.y) - sample).norm_squared();
-                (dist, k, d, e)
+                (dist, k, d)
             })
             .collect();
         // only motions that end closer to the sample than the node count as "toward" it
         let d0 = (P::new(from.x, from.y) - sample).norm_squared();
         cands.retain(|c| c.0 < d0);
         cands.sort_by(|a, b| a.0.total_cmp(&b.0));
-        for (_, k, d, e) in cands {
+        for (_, k, d) in cands {
             if k < 64 {
                 self.used[near] |= 1u64 << k;
             }
-            // the arc's states, checked as they are generated (stops at the first invalid)
-            let states = &mut self.scratch;
-            states.clear();
-            let mut ok = true;
-            for (q, sc) in checker.arc_iter(&from, v, d, steering.dt) {
-                if !checker.valid_sc(&q, sc) {
-                    ok = false;
-                    break;
-                }
-                states.push(q);
-            }
-            if ok {
-                let states = &self.scratch;
-                // cut the motion short where it first enters the target
-                let n = states.len();
-                let (e, dt) = match states.iter().position(|q| target.contains(q)) {
-                    Some(k) => (states[k], steering.dt * (k + 1) as f64 / n as f64),
-                    None => (e, steering.dt),
-                };
-                let id = self.push(Node {
-                    state: e,
-                    parent: Some(near),
-                    steer: d,
-                    dt,
-                });
+            if let Some(r) = self.add_motion(near, d, steering.dt, checker, steering, target) {
                 self.exhaust_if_used(near, allowed);
-                return if target.contains(&e) {
-                    Extend::Reached(id)
-                } else {
-                    Extend::Advanced(id)
-                };
+                return r;
             }
         }
         if !self.exhaust_if_used(near, allowed) {
             self.trapped(near);
         }
         Extend::Trapped
+    }
+
+    /// Drives from node `near` with steering `steer` [rad] for `dt` [s] (backwards in a
+    /// reversed tree), checking every state as it is generated; when the whole motion is
+    /// valid, adds its end as a child — cut short where the motion first enters `target` —
+    /// and returns the outcome (`None`: the motion is invalid).
+    pub(super) fn add_motion(
+        &mut self,
+        near: usize,
+        steer: f64,
+        dt: f64,
+        checker: &Checker,
+        steering: &Steering,
+        target: &Target,
+    ) -> Option<Extend> {
+        let from = self.nodes[near].state;
+        let v = if self.reversed {
+            -steering.speed
+        } else {
+            steering.speed
+        };
+        let states = &mut self.scratch;
+        states.clear();
+        for (q, sc) in checker.arc_iter(&from, v, steer, dt) {
+            if !checker.valid_sc(&q, sc) {
+                return None;
+            }
+            states.push(q);
+        }
+        let states = &self.scratch;
+        let n = states.len();
+        let (e, dt) = match states.iter().position(|q| target.contains(q)) {
+            Some(k) => (states[k], dt * (k + 1) as f64 / n as f64),
+            None => (
+                crate::vehicle::bicycle_step(&from, v, steer, checker.vehicle().wheelbase, dt),
+                dt,
+            ),
+        };
+        let id = self.push(Node {
+            state: e,
+            parent: Some(near),
+            steer,
+            dt,
+        });
+        Some(if target.contains(&e) {
+            Extend::Reached(id)
+        } else {
+            Extend::Advanced(id)
+        })
     }
 }
 
@@ -516,21 +572,6 @@ pub fn can_move(
         .any(|(_, &d)| checker.arc_valid(from, v, d, steering.dt))
 }
 
-/// Adds `(x, y)` to `kd` as item `id`. kiddo refuses more than a bucket of points sharing a
-/// coordinate on a split axis, so such points are nudged by a negligible amount (the node
-/// keeps its exact state). Returns the key used and whether it was added.
-fn kd_add(kd: &mut MutableKdTree<f64, 2>, x: f64, y: f64, id: usize) -> ([f64; 2], bool) {
-    let mut p = [x, y];
-    for k in 0..64 {
-        if kd.add(&p, id as u32).is_ok() {
-            return (p, true);
-        }
-        let eps = 1e-9 * (1.0 + x.abs().max(y.abs())) * (k + 1) as f64;
-        p = [x + eps, y - eps];
-    }
-    (p, false)
-}
-
 /// A kd-tree over the positions of every node of a tree — retired nodes included, since a
 /// node no longer offered for extension is still a valid place to join — for joining
 /// another tree onto it ([`super::prrtc`]).
@@ -543,7 +584,7 @@ impl NodeIndex {
     pub fn new(tree: &Tree) -> Self {
         let mut kd = MutableKdTree::default();
         for (i, n) in tree.nodes.iter().enumerate() {
-            kd_add(&mut kd, n.state.x, n.state.y, i);
+            kd_add(&mut kd, [n.state.x, n.state.y], i);
         }
         NodeIndex { kd }
     }
