@@ -318,8 +318,67 @@ pub fn point_segment_distance(p: P, a: P, b: P) -> f64 {
     (p - (a + ab * t)).norm()
 }
 
+/// The part of the convex polygon `poly` inside the box `lo`..`hi` (Sutherland–Hodgman
+/// against the four sides); empty when they do not overlap.
+pub fn clip_convex_to_box(poly: &[P], lo: P, hi: P) -> Vec<P> {
+    let mut out: Vec<P> = poly.to_vec();
+    // each side as (axis, bound, keep the side with coordinate >= bound?)
+    for (axis, bound, above) in [
+        (0usize, lo.x, true),
+        (0, hi.x, false),
+        (1, lo.y, true),
+        (1, hi.y, false),
+    ] {
+        if out.is_empty() {
+            break;
+        }
+        let inside = |q: &P| {
+            let c = if axis == 0 { q.x } else { q.y };
+            if above { c >= bound } else { c <= bound }
+        };
+        let input = std::mem::take(&mut out);
+        for k in 0..input.len() {
+            let (a, b) = (input[k], input[(k + 1) % input.len()]);
+            let (ia, ib) = (inside(&a), inside(&b));
+            if ia {
+                out.push(a);
+            }
+            if ia != ib {
+                let (ca, cb) = if axis == 0 { (a.x, b.x) } else { (a.y, b.y) };
+                let t = (bound - ca) / (cb - ca);
+                out.push(a + (b - a) * t);
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn convex_polygons_are_clipped_to_a_box() {
+        let sq = vec![
+            P::new(0.0, 0.0),
+            P::new(4.0, 0.0),
+            P::new(4.0, 4.0),
+            P::new(0.0, 4.0),
+        ];
+        let area = |p: &[P]| {
+            (0..p.len())
+                .map(|k| p[k].coords.perp(&p[(k + 1) % p.len()].coords))
+                .sum::<f64>()
+                .abs()
+                / 2.0
+        };
+        let c = clip_convex_to_box(&sq, P::new(2.0, -1.0), P::new(9.0, 3.0));
+        assert!((area(&c) - 6.0).abs() < 1e-12, "{c:?}");
+        assert!(c.iter().all(|q| q.x >= 2.0 && q.y <= 3.0));
+        assert!(clip_convex_to_box(&sq, P::new(5.0, 5.0), P::new(6.0, 6.0)).is_empty());
+        let all = clip_convex_to_box(&sq, P::new(-1.0, -1.0), P::new(5.0, 5.0));
+        assert!((area(&all) - 16.0).abs() < 1e-12);
+    }
+
     use super::*;
 
     fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<P> {

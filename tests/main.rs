@@ -1,4 +1,5 @@
 mod architecture;
+mod completeness;
 mod episode;
 mod plugins;
 mod reliability;

@@ -1,6 +1,6 @@
-//! The headless world suite: every `worlds/*.ron` is discovered, run through the closed loop
-//! at its own seed, and checked against its own `expect` section. A world file dropped into
-//! `worlds/` is tested with no code change.
+//! The headless world suite: every `worlds/*.ron` and `worlds/roads/*.ron` is discovered,
+//! run through the closed loop at its own seed, and checked against its own `expect`
+//! section. A world file dropped into either folder is tested with no code change.
 
 use std::path::PathBuf;
 
@@ -8,7 +8,12 @@ use prrtc::episode::{EpisodeConfig, Outcome, check_expectations, run_episode};
 use prrtc::world::World;
 
 fn world_files() -> Vec<PathBuf> {
-    prrtc::world::world_files(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds")).unwrap()
+    let mut files =
+        prrtc::world::world_files(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds")).unwrap();
+    files.extend(
+        prrtc::world::world_files(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/roads")).unwrap(),
+    );
+    files
 }
 
 /// Worlds that mirror a figure of the paper (they must all be reached with no incident).

@@ -98,7 +98,7 @@ impl Default for PlannerConfig {
             step_time: 0.4,
             steer_samples: 7,
             manoeuvre_speed: 1.5,
-            explore_fraction: 0.1,
+            explore_fraction: 0.01,
             tree_speed: None,
             bias: 1000.0,
             sigma: 0.05,

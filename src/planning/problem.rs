@@ -51,6 +51,10 @@ impl Target {
     }
 }
 
+/// Margin of the sampling region around the start and the destination [m] (at least; half
+/// their distance when that is more).
+pub const REGION_MARGIN: f64 = 80.0;
+
 /// Everything a planner needs.
 #[derive(Debug, Clone)]
 pub struct Problem {
@@ -82,6 +86,25 @@ pub struct Problem {
 }
 
 impl Problem {
+    /// The region the sampling map and the validity broad phase cover: the box around the problem's start and
+    /// destination, grown by [`REGION_MARGIN`] (or half their distance, if more) and clipped to
+    /// the bounds. σ given as a map fraction is a fraction of this region's diagonal, and the
+    /// grid's size is bounded by the problem, not by the map: a 60 m drive on a 2 km map gets a
+    /// 220 × 160 m grid.
+    pub fn region(&self) -> (P, P) {
+        let (lo, hi) = self.bounds;
+        let a = P::new(self.start.x, self.start.y);
+        let g = self.goal.pos;
+        let m = REGION_MARGIN.max(0.5 * (a - g).norm());
+        if !m.is_finite() || !a.x.is_finite() || !g.x.is_finite() {
+            return (lo, hi);
+        }
+        (
+            P::new((a.x.min(g.x) - m).max(lo.x), (a.y.min(g.y) - m).max(lo.y)),
+            P::new((a.x.max(g.x) + m).min(hi.x), (a.y.max(g.y) + m).min(hi.y)),
+        )
+    }
+
     /// The state at the destination used as the root of reversed trees.
     pub fn goal_state(&self) -> State {
         State {

@@ -85,12 +85,14 @@ impl Planner for RrtConnect {
         if let Some(s) = run.precheck(checker) {
             return run.fail(s);
         }
-        if !checker.valid(&problem.goal_state()) {
-            return run.fail(PlanStatus::InvalidGoal);
-        }
+        // the destination tree's root: the destination at `goal_heading`, or at the valid
+        // heading nearest to it; when no heading is valid there the destination disc may
+        // still be reachable elsewhere, and only the start tree grows (plain RRT)
+        let root = goal_root(problem, checker);
+        let two_way = root.is_some();
         let sampler = run.sampler(problem.goal.pos, &all, false);
         let mut fwd = Tree::with_steer(problem.start, false, problem.start_steer);
-        let mut bwd = Tree::new(problem.goal_state(), true);
+        let mut bwd = Tree::new(root.unwrap_or_else(|| problem.goal_state()), true);
         let mut forward_turn = true;
         let nowhere = Target::nowhere();
         let mut found: Option<(usize, usize)> = None;
@@ -105,7 +107,14 @@ impl Planner for RrtConnect {
                 (&mut bwd, &mut fwd)
             };
             let goal_t = if forward_turn { problem.goal } else { nowhere };
-            match a.step(sample, checker, &run.steering, &goal_t, run.rng) {
+            match a.step(
+                sample,
+                &run.explorer,
+                checker,
+                &run.steering,
+                &goal_t,
+                run.rng,
+            ) {
                 Extend::Trapped => {}
                 Extend::Reached(id) => {
                     // the forward tree landed in the destination disc
@@ -114,6 +123,7 @@ impl Planner for RrtConnect {
                     run.record(&bwd, "rrt-connect destination".into());
                     return run.finish(raw, dense, checker);
                 }
+                Extend::Advanced(_) if !two_way => {}
                 Extend::Advanced(new) => {
                     let ns = a.nodes()[new].state;
                     if let Some(j) = connect(&mut run, &params, b, &ns, checker) {
@@ -122,7 +132,7 @@ impl Planner for RrtConnect {
                     }
                 }
             }
-            forward_turn = !forward_turn;
+            forward_turn = !forward_turn || !two_way;
         }
         run.record(&fwd, "rrt-connect start".into());
         run.record(&bwd, "rrt-connect destination".into());
@@ -202,4 +212,21 @@ fn joinable(tree: &Tree, i: usize, to: &State, checker: &Checker, steering: &Ste
     }
     let (a, b) = if tree.reversed { (*to, s) } else { (s, *to) };
     join::join_or_straight(&a, &b, checker, steering).is_some()
+}
+
+/// The root of the destination tree: the destination at `goal_heading` if valid, else at the
+/// valid heading nearest to it (32 headings tried), else `None`.
+fn goal_root(problem: &Problem, checker: &Checker) -> Option<State> {
+    let g = problem.goal_state();
+    (0..32)
+        .map(|k| {
+            // 0, +1, −1, +2, −2, … steps of 2π/32 from goal_heading
+            let j = (k + 1) / 2;
+            let sign = if k % 2 == 1 { 1.0 } else { -1.0 };
+            State {
+                heading: g.heading + sign * j as f64 * std::f64::consts::TAU / 32.0,
+                ..g
+            }
+        })
+        .find(|s| checker.valid(s))
 }

@@ -6,7 +6,7 @@
 use std::time::Instant;
 
 use super::problem::{Problem, Target};
-use super::sampling::{self, DrivableCache, PlanRng, PpmCache, SampleSource, Sampler};
+use super::sampling::{self, DrivableCache, Explorer, PlanRng, PpmCache, SampleSource, Sampler};
 use super::solution::{PlanStatus, Solution, Stats, TreeRecord};
 use super::termination::Termination;
 use super::tree::{Extend, Steering, Tree};
@@ -20,6 +20,8 @@ pub struct Run<'a> {
     pub problem: &'a Problem,
     /// The tree extension of the problem (steering set, step, speed).
     pub steering: Steering,
+    /// The samples of exploring extensions.
+    pub explorer: Explorer,
     /// The plan's random generator.
     pub rng: &'a mut PlanRng,
     /// Iterations used so far (see the module docs of [`super`]).
@@ -33,6 +35,11 @@ pub struct Run<'a> {
     /// Iterations of a first phase, when the planner has one (pRRT-Connect's obstacle-free
     /// tree).
     pub initial_iterations: Option<usize>,
+    /// When set, [`Run::grow`] gives a tree up as soon as its lattice is stuck
+    /// ([`Tree::stuck`]) instead of exploring on: for a planner's *heuristic* stages whose
+    /// failure leads to a complete one (pRRT-Connect's intermediate-goal search, whose
+    /// fallback is pRRT with every obstacle). Default false.
+    pub stop_when_stuck: bool,
     ppm_cache: PpmCache,
     drivable: Option<&'a DrivableCache>,
     started: Instant,
@@ -44,12 +51,14 @@ impl<'a> Run<'a> {
         Run {
             problem,
             steering: Steering::from_problem(problem),
+            explorer: Explorer::new(problem),
             rng,
             iterations: 0,
             ptc: ptc.clone(),
             trees: Vec::new(),
             tree_sizes: Vec::new(),
             initial_iterations: None,
+            stop_when_stuck: false,
             ppm_cache: PpmCache::default(),
             drivable: None,
             started: Instant::now(),
@@ -141,10 +150,20 @@ impl<'a> Run<'a> {
         join: impl Fn(&Tree, usize) -> Option<usize>,
     ) -> Option<(usize, Option<usize>)> {
         let stop = self.within(max_iters);
-        while !stop.should_stop(self.iterations) {
+        loop {
+            if stop.should_stop(self.iterations) || (self.stop_when_stuck && tree.stuck()) {
+                break;
+            }
             self.iterations += 1;
             let sample = sampler.sample(self.rng)?;
-            match tree.step(sample, checker, &self.steering, target, self.rng) {
+            match tree.step(
+                sample,
+                &self.explorer,
+                checker,
+                &self.steering,
+                target,
+                self.rng,
+            ) {
                 Extend::Trapped => {}
                 Extend::Advanced(id) => {
                     if let Some(j) = join(tree, id) {

@@ -13,19 +13,107 @@ pub type PlanRng = rand::rngs::Xoshiro256PlusPlus;
 /// Goal bias of plain RRT: the fraction of samples drawn at the goal (OMPL's default).
 pub const RRT_GOAL_BIAS: f64 = 0.05;
 
-/// How samples are drawn.
-pub enum Sampler {
-    /// Uniform over the drivable area, with goal bias toward `goal`.
-    Uniform {
-        /// The map whose drivable cells are sampled (bias 0).
-        map: ppm::Ppm,
-        /// The goal drawn with probability `goal_bias`.
-        goal: P,
-        /// Probability of drawing the goal.
-        goal_bias: f64,
-    },
+/// How samples are drawn: from a map over the problem's region ([`Problem::region`]) and, when that
+/// region is smaller than the bounds, with probability [`WHOLE_MAP_FRACTION`] uniformly from
+/// the drivable area of the whole map, so that every drivable point keeps a positive density.
+pub struct Sampler {
+    kind: Kind,
+    map: ppm::Ppm,
+    whole: Option<WholeMap>,
+}
+
+enum Kind {
+    /// Uniform over the map's drivable cells, the goal drawn with probability `goal_bias`.
+    Uniform { goal: P, goal_bias: f64 },
     /// The position probability map.
-    Ppm(ppm::Ppm),
+    Ppm,
+}
+
+/// Probability that a sample is drawn from the whole map's drivable area instead of the
+/// region's map, when the region is smaller than the bounds.
+pub const WHOLE_MAP_FRACTION: f64 = 0.05;
+
+/// The samples of exploring extensions ([`super::tree::Tree::step`]): uniform over the
+/// drivable area of the problem's region (the road pieces clipped to it) and, with
+/// probability [`WHOLE_MAP_FRACTION`] when the region is smaller than the bounds, over the
+/// drivable area of the whole map. Their density is bounded below on every drivable point,
+/// whatever the planner's own sampler does (the probability map's goal bias puts nearly
+/// every sample at the goal).
+pub struct Explorer {
+    region: Option<WholeMap>,
+    whole: Option<WholeMap>,
+}
+
+impl Explorer {
+    /// The explorer of `p`.
+    pub fn new(p: &Problem) -> Self {
+        let (lo, hi) = p.region();
+        let clipped: Vec<Vec<P>> = p
+            .roads
+            .iter()
+            .map(|r| crate::geometry::clip_convex_to_box(r, lo, hi))
+            .collect();
+        Explorer {
+            region: WholeMap::new(&clipped),
+            whole: if (lo, hi) != p.bounds {
+                WholeMap::new(&p.roads)
+            } else {
+                None
+            },
+        }
+    }
+
+    /// One sample (`None` when there is no drivable area).
+    pub fn sample(&self, rng: &mut PlanRng) -> Option<P> {
+        if let Some(w) = &self.whole
+            && (self.region.is_none() || rng.random::<f64>() < WHOLE_MAP_FRACTION)
+        {
+            return Some(w.sample(rng));
+        }
+        self.region.as_ref().map(|m| m.sample(rng))
+    }
+}
+
+/// Uniform sampling over convex pieces (triangle fans weighted by area).
+struct WholeMap {
+    triangles: Vec<[P; 3]>,
+    /// Cumulative areas [m²].
+    cumulative: Vec<f64>,
+}
+
+impl WholeMap {
+    fn new(roads: &[Vec<P>]) -> Option<Self> {
+        let mut triangles = Vec::new();
+        let mut cumulative = Vec::new();
+        let mut total = 0.0;
+        for r in roads {
+            for k in 1..r.len().saturating_sub(1) {
+                let t = [r[0], r[k], r[k + 1]];
+                let area = 0.5 * ((t[1] - t[0]).perp(&(t[2] - t[0]))).abs();
+                if area > 0.0 && area.is_finite() {
+                    total += area;
+                    triangles.push(t);
+                    cumulative.push(total);
+                }
+            }
+        }
+        (total > 0.0).then_some(WholeMap {
+            triangles,
+            cumulative,
+        })
+    }
+
+    fn sample(&self, rng: &mut PlanRng) -> P {
+        let total = *self.cumulative.last().expect("non-empty");
+        let u = rng.random::<f64>() * total;
+        let k = self
+            .cumulative
+            .partition_point(|&c| c <= u)
+            .min(self.triangles.len() - 1);
+        let [a, b, c] = self.triangles[k];
+        let (r1, r2) = (rng.random::<f64>().sqrt(), rng.random::<f64>());
+        a + (b - a) * (r1 * (1.0 - r2)) + (c - a) * (r1 * r2)
+    }
 }
 
 /// A source of position samples for tree growth ([`super::Run::grow`]); a planner may bring
@@ -44,20 +132,26 @@ impl SampleSource for Sampler {
 impl Sampler {
     /// One sample (`None` when the map has no drivable cell).
     pub fn sample(&self, rng: &mut PlanRng) -> Option<P> {
-        match self {
-            Sampler::Uniform {
-                map,
-                goal,
-                goal_bias,
-            } => {
-                if rng.random::<f64>() < *goal_bias {
-                    Some(*goal)
+        if let Some(w) = &self.whole
+            && rng.random::<f64>() < WHOLE_MAP_FRACTION
+        {
+            return Some(w.sample(rng));
+        }
+        match self.kind {
+            Kind::Uniform { goal, goal_bias } => {
+                if rng.random::<f64>() < goal_bias {
+                    Some(goal)
                 } else {
-                    map.sample(rng)
+                    self.map.sample(rng)
                 }
             }
-            Sampler::Ppm(m) => m.sample(rng),
+            Kind::Ppm => self.map.sample(rng),
         }
+    }
+
+    /// The map samples are drawn from (over [`Problem::region`]).
+    pub fn map(&self) -> &ppm::Ppm {
+        &self.map
     }
 }
 
@@ -119,7 +213,7 @@ pub(crate) fn sampler(
     biased: bool,
 ) -> Sampler {
     let c = p.config;
-    let (min, max) = p.bounds;
+    let (min, max) = p.region();
     let params = ppm::PpmParams {
         min,
         max,
@@ -179,15 +273,20 @@ pub(crate) fn sampler(
     {
         d.offer(key, cells);
     }
-    if biased {
-        Sampler::Ppm(map)
+    let whole = if (min, max) != p.bounds {
+        WholeMap::new(&p.roads)
     } else {
-        Sampler::Uniform {
-            map,
+        None
+    };
+    let kind = if biased {
+        Kind::Ppm
+    } else {
+        Kind::Uniform {
             goal,
             goal_bias: RRT_GOAL_BIAS,
         }
-    }
+    };
+    Sampler { kind, map, whole }
 }
 
 #[cfg(test)]

@@ -36,8 +36,9 @@
 //!   obstacles not yet considered, so no new tree is grown just to find what hinders it.
 //! - Hopeless work is cut short: a segment whose start (or posed sub-goal root) has no
 //!   valid motion with the hindering obstacle considered, or whose posed root violates its
-//!   margin, fails at once; a tree whose every node has used all its motions stops growing
-//!   ([`Tree::stuck`]); joins must end on a state valid against every detected obstacle
+//!   margin, fails at once; during the intermediate-goal search a tree whose lattice is
+//!   stuck stops growing ([`Tree::stuck`], [`Run::stop_when_stuck`]; the all-obstacles
+//!   fallback explores on, so pRRT-Connect stays complete); joins must end on a state valid against every detected obstacle
 //!   (the join point lies on the final path whichever part is repaired later); intermediate
 //!   goals inside any safety circle of the hindering obstacle are dropped; a segment whose
 //!   search already failed (same start, goal root and considered obstacles) is not searched
@@ -141,6 +142,8 @@ impl Planner for Prrtc {
             return run.fail(s);
         }
         let goal_root = problem.goal_state();
+        // the intermediate-goal search gives a stuck tree up (its fallback below is complete)
+        run.stop_when_stuck = true;
         let mut ctx = Ctx {
             all,
             all_ids: (0..problem.obstacles.len()).collect(),
@@ -165,6 +168,7 @@ impl Planner for Prrtc {
                 // the intermediate-goal search gave up (or used its share of the budget):
                 // plain pRRT with every detected obstacle on what is left
                 ctx.searching = false;
+                run.stop_when_stuck = false;
                 match ctx.direct(&mut run, problem.start, problem.goal, goal_root) {
                     Some(part) => run.finish(part.nodes, part.dense, all),
                     None => run.fail(PlanStatus::NoPath),

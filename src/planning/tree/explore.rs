@@ -10,37 +10,39 @@ use super::index::state_key;
 use super::{Extend, Steering, Tree};
 use crate::geometry::P;
 use crate::planning::problem::Target;
-use crate::planning::sampling::PlanRng;
+use crate::planning::sampling::{Explorer, PlanRng};
 use crate::planning::validity::Checker;
 use crate::vehicle::State;
 
 impl Tree {
-    /// One iteration's extension toward `sample`: an exploring extension
-    /// ([`Tree::explore`]) with probability `steering.explore`, and whenever the lattice
-    /// extension ([`Tree::extend`]) cannot add a node; otherwise the lattice extension.
+    /// One iteration's extension toward `sample`: with probability `steering.explore`, and
+    /// whenever the lattice can no longer extend the tree ([`Tree::stuck`]), an exploring
+    /// extension ([`Tree::explore`]) toward a uniform sample of `explorer`; otherwise the
+    /// lattice extension ([`Tree::extend`]).
     ///
     /// The exploring share is what keeps the tree probabilistically complete (see
     /// docs/planners.md, "Completeness"): at every iteration, with probability at least
     /// `steering.explore`, a random control and duration are applied to the node nearest to
-    /// a random state, as in the RRT that Kleinbort et al. (RA-L 2019) prove complete.
+    /// a uniformly random state, as in the RRT that Kleinbort et al. (RA-L 2019) prove
+    /// complete.
+    #[allow(clippy::too_many_arguments)]
     pub fn step(
         &mut self,
         sample: P,
+        explorer: &Explorer,
         checker: &Checker,
         steering: &Steering,
         target: &Target,
         rng: &mut PlanRng,
     ) -> Extend {
-        if steering.explore > 0.0 && rng.random::<f64>() < steering.explore {
-            return self.explore(sample, checker, steering, target, rng);
+        let explore = steering.explore > 0.0 && rng.random::<f64>() < steering.explore;
+        if !explore && !self.stuck() {
+            return self.extend(sample, checker, steering, target);
         }
-        if !self.stuck() {
-            let r = self.extend(sample, checker, steering, target);
-            if r != Extend::Trapped {
-                return r;
-            }
+        match explorer.sample(rng) {
+            Some(q) => self.explore(q, checker, steering, target, rng),
+            None => Extend::Trapped,
         }
-        self.explore(sample, checker, steering, target, rng)
     }
 
     /// An exploring extension: a state is drawn at `sample` with a uniformly random
@@ -71,6 +73,18 @@ impl Tree {
             .nearest_one::<SquaredEuclidean<f64>>()
             .execute();
         let near = (nn.item as usize).min(self.nodes.len() - 1);
+        self.explore_from(near, checker, steering, target, rng)
+    }
+
+    /// A random control (see [`Tree::explore`]) from node `near`.
+    pub fn explore_from(
+        &mut self,
+        near: usize,
+        checker: &Checker,
+        steering: &Steering,
+        target: &Target,
+        rng: &mut PlanRng,
+    ) -> Extend {
         let node = self.nodes[near];
         let l0 = steering.step_len();
         let len = if l0 > steering.min_len {

@@ -105,13 +105,14 @@ impl Steering {
                 .collect()
         };
         let speed = p.config.tree_speed.unwrap_or(p.vehicle.max_speed);
+        let per_metre = p.vehicle.max_steer_rate / p.config.manoeuvre_speed.min(speed);
         Steering {
             steers,
             speed,
             dt: p.config.step_time,
             max_change: p.vehicle.max_steer_rate * p.config.step_time,
             max_steer: dmax,
-            per_metre: p.vehicle.max_steer_rate / p.config.manoeuvre_speed.min(speed),
+            per_metre,
             min_len: MIN_EXPLORE_FRACTION * speed * p.config.step_time,
             explore: p.config.explore_fraction,
         }

@@ -130,6 +130,8 @@ pub struct Checker {
     vehicle: VehicleParams,
     origin: P,
     bounds: (P, P),
+    /// Lower-left corner of the broad-phase grid [m].
+    grid_lo: P,
     /// Obstacle and curb entries, shared by every view of this checker.
     entries: Arc<[Entry]>,
     /// Entry indices per grid cell, shared likewise.
@@ -188,7 +190,10 @@ impl Checker {
                 problem.config.curb_margin as f32,
             ));
         }
-        // Grid broad phase: at most ~250k cells.
+        // Grid broad phase over the problem's region, at most ~250k cells. Entries and
+        // queries outside it are clamped to its edge cells alike (a monotone map keeps every
+        // overlap), so the broad phase stays exact everywhere in the bounds.
+        let (lo, hi) = problem.region();
         let w = (hi.x - lo.x).max(1e-6);
         let h = (hi.y - lo.y).max(1e-6);
         let mut cell = 4.0_f64.max((w * h / 250_000.0).sqrt());
@@ -222,6 +227,7 @@ impl Checker {
             vehicle: v,
             origin,
             bounds: problem.bounds,
+            grid_lo: lo,
             entries: entries.into(),
             grid: grid.into(),
             mask: None,
@@ -275,7 +281,7 @@ impl Checker {
 
     fn candidates(&self, x0: f64, y0: f64, x1: f64, y1: f64, out: &mut CandBuf) {
         out.clear();
-        let lo = self.bounds.0;
+        let lo = self.grid_lo;
         let (i0, j0) = cell_of(lo, self.cell, self.nx, self.ny, x0, y0);
         let (i1, j1) = cell_of(lo, self.cell, self.nx, self.ny, x1, y1);
         for j in j0..=j1 {
