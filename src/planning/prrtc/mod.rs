@@ -36,9 +36,10 @@
 //!   obstacles not yet considered, so no new tree is grown just to find what hinders it.
 //! - Hopeless work is cut short: a segment whose start (or posed sub-goal root) has no
 //!   valid motion with the hindering obstacle considered, or whose posed root violates its
-//!   margin, fails at once; during the intermediate-goal search a tree whose lattice is
-//!   stuck stops growing ([`Tree::stuck`], [`Run::stop_when_stuck`]; the all-obstacles
-//!   fallback explores on, so pRRT-Connect stays complete); joins must end on a state valid against every detected obstacle
+//!   margin, fails at once; during the intermediate-goal search the trees use the lattice
+//!   only and a tree whose lattice is stuck stops growing ([`Tree::stuck`],
+//!   [`Run::stop_when_stuck`]; the all-obstacles fallback explores, so pRRT-Connect stays
+//!   complete); joins must end on a state valid against every detected obstacle
 //!   (the join point lies on the final path whichever part is repaired later); intermediate
 //!   goals inside any safety circle of the hindering obstacle are dropped; a segment whose
 //!   search already failed (same start, goal root and considered obstacles) is not searched
@@ -142,7 +143,10 @@ impl Planner for Prrtc {
             return run.fail(s);
         }
         let goal_root = problem.goal_state();
-        // the intermediate-goal search gives a stuck tree up (its fallback below is complete)
+        // the intermediate-goal search is the paper's heuristic stage: lattice extensions
+        // only, and a stuck tree is given up; the fallback below explores, so it is complete
+        let explore = run.steering.explore;
+        run.steering.explore = 0.0;
         run.stop_when_stuck = true;
         let mut ctx = Ctx {
             all,
@@ -169,6 +173,7 @@ impl Planner for Prrtc {
                 // plain pRRT with every detected obstacle on what is left
                 ctx.searching = false;
                 run.stop_when_stuck = false;
+                run.steering.explore = explore;
                 match ctx.direct(&mut run, problem.start, problem.goal, goal_root) {
                     Some(part) => run.finish(part.nodes, part.dense, all),
                     None => run.fail(PlanStatus::NoPath),
