@@ -33,6 +33,10 @@ pub struct HybridAStarParams {
     pub turn_penalty: f64,
     /// Cost of changing the steering (see `turn_penalty`). Default 0.1.
     pub change_penalty: f64,
+    /// Extra cost of a slow manoeuvre: a steering change larger than the car follows at
+    /// full speed over the primitive (max_steer_rate · its duration) costs ℓ ·
+    /// `slow_penalty` · (excess)/δ_max on top (see `turn_penalty`). Default 1.0.
+    pub slow_penalty: f64,
     /// Weight w of the heuristic in the open set's order f = g + w·h (weighted A*; w = 1
     /// is plain A*). Default 2.0.
     pub heuristic_weight: f64,
@@ -61,6 +65,7 @@ impl HybridAStarParams {
             analytic_max_turn: std::f64::consts::PI,
             turn_penalty: 0.05,
             change_penalty: 0.1,
+            slow_penalty: 1.0,
             heuristic_weight: 2.0,
             refinements: 2,
         }

@@ -145,12 +145,17 @@ impl<'p> Search<'p> {
         h2.max(dubins_to_point(s, g.pos, g.radius, self.rho_h))
     }
 
-    /// Cost of driving `len` [m] with steering `steer` after steering `prev` [rad].
+    /// Cost of driving `len` [m] with steering `steer` after steering `prev` [rad]. A change
+    /// beyond what the car follows at full speed over the primitive (the lattice's
+    /// max_steer_rate · δT) is a slow manoeuvre and pays `slow_penalty` on top.
     fn cost(&self, len: f64, steer: f64, prev: f64) -> f64 {
         let dmax = self.problem.vehicle.max_steer.max(1e-9);
+        let change = (steer - prev).abs();
+        let full_speed = self.problem.vehicle.max_steer_rate * len / self.steering.speed.max(1e-9);
         len * (1.0
             + self.p.turn_penalty * steer.abs() / dmax
-            + self.p.change_penalty * (steer - prev).abs() / dmax)
+            + self.p.change_penalty * change / dmax
+            + self.p.slow_penalty * (change - full_speed).max(0.0) / dmax)
     }
 
     fn push_goal(&mut self, parent: usize, steer: f64, g: f64, tail: Tail) {
@@ -298,7 +303,8 @@ impl<'p> Search<'p> {
             &self.goal,
             self.rho_a,
             self.p.analytic_max_turn,
-            self.steering.max_change,
+            // the analytic curve keeps the full-speed steering limit at its switches
+            self.problem.vehicle.max_steer_rate * self.steering.dt,
             spacing,
             self.checker,
         )
