@@ -1,6 +1,6 @@
 //! The world base layer at time 0, one function per layer in drawing order: bounds, roads,
 //! curbs, obstacle motion, (the obstacle layers from `obstacles.rs`), the ego at the start
-//! and the destination. Uses `mod.rs`, `style.rs`, `draw.rs`, `legend.rs` and
+//! and the destination. Uses `mod.rs`, `style.rs`, `draw.rs`, `legend.rs`, `lanes.rs` and
 //! `obstacles.rs`.
 
 use std::fmt::Write as _;
@@ -22,6 +22,7 @@ impl Scene {
         let mut g = String::new();
         g.push_str(&self.base_bounds());
         g.push_str(&self.base_roads(world));
+        g.push_str(&self.base_lanes(world));
         g.push_str(&self.base_curbs(world));
         g.push_str(&self.base_motion(spec));
         g.push_str(&self.base_obstacles(spec, &shapes));

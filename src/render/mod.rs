@@ -25,12 +25,13 @@
 
 // Files, by layer; a file uses `mod.rs` and only files listed before it, never one after:
 // `style.rs` (colours, sizes, formatting) → `draw.rs` (primitives in world metres) →
-// `legend.rs` (legend panel, scale bar) → `obstacles.rs` (the base layer's obstacles,
+// `legend.rs` (legend panel, scale bar) → `lanes.rs` (the base layer's lane markings) → `obstacles.rs` (the base layer's obstacles,
 // outline points and labels) → `base.rs` (the world base layer) → `layers.rs` (layers
 // appended by callers) → `svg.rs` (the document and `write`).
 
 mod base;
 mod draw;
+mod lanes;
 mod layers;
 mod legend;
 mod obstacles;

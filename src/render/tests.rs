@@ -366,3 +366,40 @@ fn render_minimal_world() {
     scene.obstacles_at(&w, 5.0);
     std::fs::write("/tmp/scene_minimal.svg", scene.to_svg()).unwrap();
 }
+
+#[test]
+fn lanes_are_drawn_with_markings_by_direction_and_arrows() {
+    // a road with two eastbound lanes and one westbound lane
+    let src = r#"(
+        bounds: (min: (0.0, -8.0), max: (60.0, 8.0)),
+        roads: [Rect(min: (0.0, -5.25), max: (60.0, 5.25))],
+        lanes: [
+            (id: "eb_right", road: Some("main"), centre: [(0.0, -3.5), (60.0, -3.5)], width: 3.5),
+            (id: "eb_left", road: Some("main"), centre: [(0.0, 0.0), (60.0, 0.0)], width: 3.5),
+            (id: "wb", road: Some("main"), centre: [(60.0, 3.5), (0.0, 3.5)], width: 3.5),
+        ],
+        start: (x: 5.0, y: -3.5),
+        destination: (x: 55.0, y: -3.5),
+    )"#;
+    let svg = Scene::new(&world(src)).to_svg();
+    assert_balanced(&svg);
+    let lanes = &svg[svg.find("<g id=\"lanes\">").expect("a lanes group")..];
+    let lanes = &lanes[..lanes.find("</g>").unwrap()];
+    // one solid line (eb_left | wb) and one dashed (eb_right | eb_left), and arrows
+    assert_eq!(lanes.matches("stroke=\"#e8c930\"").count(), 1, "{lanes}");
+    assert_eq!(lanes.matches("stroke-dasharray").count(), 1, "{lanes}");
+    assert!(lanes.contains("fill=\"#ffffff\""));
+    // 60 m lanes: arrows at 7.5, 22.5, 37.5 and 52.5 m, so 4 per lane
+    assert_eq!(lanes.matches('Z').count(), 12, "{lanes}");
+    for label in [
+        "lane line, opposite directions",
+        "lane line, same direction",
+        "lane direction of travel",
+    ] {
+        assert!(svg.contains(label), "legend lacks {label}");
+    }
+    // a world without lanes draws none and lists none
+    let svg = Scene::new(&world(MINIMAL)).to_svg();
+    assert!(!svg.contains("id=\"lanes\""));
+    assert!(!svg.contains("lane direction"));
+}

@@ -23,6 +23,9 @@ pub struct WorldSpec {
     pub bounds: Bounds,
     /// The drivable area as a union of convex pieces.
     pub roads: Vec<RoadPiece>,
+    /// Lanes on the roads (none: a world without lanes, the drivable area alone).
+    #[serde(default)]
+    pub lanes: Vec<LaneSpec>,
     /// The ego vehicle's dimensions and limits.
     #[serde(default)]
     pub ego: VehicleParams,
@@ -86,6 +89,23 @@ pub enum RoadPiece {
     },
     /// Convex polygon, vertices in order (either orientation) [m].
     Polygon(Vec<P2>),
+}
+
+/// One lane: a centre line in the direction of travel and a width (after CommonRoad's
+/// lanelets and OpenDRIVE's lanes; the road pieces stay the drivable area).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LaneSpec {
+    /// Unique name.
+    pub id: String,
+    /// The road the lane belongs to: lanes of one road share markings (a solid line
+    /// between opposite directions, dashed between lanes of the same direction).
+    #[serde(default)]
+    pub road: Option<String>,
+    /// Centre line [m], at least 2 distinct points, in the direction of travel.
+    pub centre: Vec<P2>,
+    /// Width [m], > 0.
+    pub width: f64,
 }
 
 /// Destination: a position with a tolerance radius, optionally a heading.

@@ -168,3 +168,28 @@ fn documented_example_loads() {
     assert_eq!(w.spec.obstacles.len(), 5);
     assert_eq!(w.moving_count(), 1);
 }
+
+#[test]
+fn lanes_load_with_their_road_and_default_to_none() {
+    let src = r#"(
+        bounds: (min: (0.0, -5.0), max: (50.0, 5.0)),
+        roads: [Rect(min: (0.0, -3.5), max: (50.0, 3.5))],
+        lanes: [
+            (id: "eb", road: Some("main"), centre: [(0.0, -1.75), (25.0, -1.75), (50.0, -1.75)], width: 3.5),
+            (id: "wb", centre: [(50.0, 1.75), (0.0, 1.75)], width: 3.5),
+        ],
+        start: (x: 5.0, y: -1.75),
+        destination: (x: 45.0, y: -1.75),
+    )"#;
+    let w = World::from_ron_str(src).unwrap();
+    assert_eq!(w.spec.lanes.len(), 2);
+    assert_eq!(w.spec.lanes[0].road.as_deref(), Some("main"));
+    assert_eq!(w.spec.lanes[0].centre.len(), 3);
+    assert_eq!(w.spec.lanes[1].road, None);
+    assert_eq!(w.spec.lanes[1].width, 3.5);
+    let bare = src.replace(
+        &src[src.find("lanes:").unwrap()..src.find("start:").unwrap()],
+        "",
+    );
+    assert!(World::from_ron_str(&bare).unwrap().spec.lanes.is_empty());
+}

@@ -171,6 +171,49 @@ pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
             });
         }
     });
+    // lanes
+    c.field("lanes", |c| {
+        let mut seen: Vec<&str> = Vec::new();
+        for (i, l) in w.lanes.iter().enumerate() {
+            c.at(Seg::Index(i), |c| {
+                if l.id.trim().is_empty() {
+                    c.fail_at("id", "must not be empty".into());
+                } else if seen.contains(&l.id.as_str()) {
+                    c.fail_at("id", format!("{:?} is used by another lane", l.id));
+                }
+                seen.push(&l.id);
+                c.positive("width", l.width);
+                c.field("centre", |c| {
+                    if l.centre.len() > MAX_VERTICES {
+                        c.fail(format!(
+                            "{} points, at most {MAX_VERTICES} allowed",
+                            l.centre.len()
+                        ));
+                        return;
+                    }
+                    let mut ok = true;
+                    for (k, &(x, y)) in l.centre.iter().enumerate() {
+                        ok &= c.at(Seg::Index(k), |c| {
+                            let a = c.at(Seg::Index(0), |c| c.finite_here(x));
+                            let b = c.at(Seg::Index(1), |c| c.finite_here(y));
+                            a && b
+                        });
+                    }
+                    let distinct = l
+                        .centre
+                        .windows(2)
+                        .filter(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1) > 1e-6)
+                        .count();
+                    if ok && distinct == 0 {
+                        c.fail(format!(
+                            "needs at least 2 distinct points, got {}",
+                            l.centre.len()
+                        ));
+                    }
+                });
+            });
+        }
+    });
     // ego
     let e = w.ego;
     let ego_ok = c.field("ego", |c| {
