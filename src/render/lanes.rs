@@ -1,7 +1,8 @@
 //! The lanes of the base layer: markings where two lanes share a boundary (a solid yellow
 //! line between opposite directions, a dashed white line between lanes of the same
 //! direction; outer boundaries are left to the curbs) and white arrows along each centre
-//! line in the direction of travel. Uses `mod.rs`, `style.rs`, `draw.rs` and `legend.rs`.
+//! line in the direction of travel, and the route from the start's lane to the
+//! destination's ([`World::route`]). Uses `mod.rs`, `style.rs`, `draw.rs` and `legend.rs`.
 
 use std::fmt::Write as _;
 
@@ -15,6 +16,8 @@ use crate::world::World;
 const CENTRE_LINE: &str = "#e8c930";
 /// Colour of a line between lanes of the same direction, and of the arrows.
 const LANE_LINE: &str = "#ffffff";
+/// Colour of the route.
+const ROUTE: &str = "#1e88e5";
 /// Spacing of the direction arrows along a centre line [m].
 const ARROW_EVERY: f64 = 15.0;
 /// Largest distance at which two lane boundaries count as one [m].
@@ -119,6 +122,24 @@ impl Scene {
                 num(line_w),
                 num(unit),
                 num(unit)
+            );
+        }
+        // the route, under the arrows
+        if let Some(r) = world.route() {
+            let _ = writeln!(
+                g,
+                "<path d=\"{}\" fill=\"none\" stroke=\"{ROUTE}\" stroke-opacity=\"0.45\" \
+                 stroke-width=\"{}\" stroke-linejoin=\"round\" stroke-linecap=\"round\"/>",
+                self.polyline_d(&r.path, false),
+                num(self.lw(0.8, 3.0))
+            );
+            self.add_legend(
+                &format!("route ({} lanes, {:.0} m)", r.lanes.len(), r.length()),
+                Swatch::Line {
+                    colour: ROUTE.into(),
+                    width_px: 4.0,
+                    dashed: false,
+                },
             );
         }
         // direction arrows every ARROW_EVERY metres, the first a third of the way in

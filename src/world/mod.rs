@@ -7,6 +7,7 @@
 //! # Ok::<(), prrtc::world::WorldError>(())
 //! ```
 
+pub mod lanes;
 pub mod locate;
 mod problem;
 pub mod schema;

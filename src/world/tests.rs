@@ -193,3 +193,47 @@ fn lanes_load_with_their_road_and_default_to_none() {
     );
     assert!(World::from_ron_str(&bare).unwrap().spec.lanes.is_empty());
 }
+
+#[test]
+fn routes_follow_the_lane_graph() {
+    let load = |name: &str| {
+        World::load(format!("{}/worlds/{name}.ron", env!("CARGO_MANIFEST_DIR"))).unwrap()
+    };
+    let ids = |w: &World| w.route().map(|r| r.lanes);
+    // a left turn through a junction, a straight drive on one lane, a three-street route
+    assert_eq!(
+        ids(&load("one_lane_left_turn")),
+        Some(vec!["south_nb".to_string(), "west_wb".to_string()])
+    );
+    assert_eq!(ids(&load("breakdown_ahead")), Some(vec!["eb1".to_string()]));
+    assert_eq!(
+        ids(&load("roads/long_route_500m")),
+        Some(vec!["a_eb".into(), "b_nb".into(), "c_eb".into()])
+    );
+    assert_eq!(
+        ids(&load("roads/t_junction_cross_traffic")),
+        Some(vec!["side_nb".into(), "main_west_wb".into()])
+    );
+    // the route's path starts at the start, ends at the destination, and its length is
+    // the drive along the lanes: 502 m on the 500 m route
+    let w = load("roads/long_route_500m");
+    let r = w.route().unwrap();
+    let (s, d) = (w.spec.start, w.spec.destination);
+    assert!((r.path[0] - P::new(s.x, s.y)).norm() < 1e-6);
+    assert!((r.path.last().unwrap() - P::new(d.x, d.y)).norm() < 1e-6);
+    assert!((r.length() - 502.0).abs() < 8.0, "{}", r.length());
+    // every point of the path is on the road
+    for q in &r.path {
+        assert!(
+            w.road_polygons
+                .iter()
+                .any(|p| crate::geometry::convex_contains(p, q)),
+            "{q:?} off the road"
+        );
+    }
+    // no lanes, or a start in no lane: no route
+    assert!(load("open_field").route().is_none());
+    let mut w = load("breakdown_ahead");
+    w.spec.start.heading = std::f64::consts::PI; // facing against the lane
+    assert!(w.route().is_none());
+}
