@@ -34,6 +34,7 @@
 //! the tests all drive episodes through it.
 
 pub mod expect;
+pub mod lane_metrics;
 pub mod observer;
 pub mod policy;
 pub mod runner;

@@ -80,6 +80,8 @@ pub struct Metrics {
     pub driven: f64,
     /// Rapier's incidents.
     pub incidents: Vec<Incident>,
+    /// Lanes driven, route offset, steering reversals, mean speed.
+    pub lane: super::lane_metrics::LaneMetrics,
 }
 
 impl Metrics {
@@ -89,6 +91,12 @@ impl Metrics {
             min_clearance: initial_clearance,
             ..Self::default()
         }
+    }
+
+    /// These metrics, measuring lanes and route with `lane`.
+    pub fn with_lanes(mut self, lane: super::lane_metrics::LaneMetrics) -> Self {
+        self.lane = lane;
+        self
     }
 }
 
@@ -120,6 +128,8 @@ impl Observer for Metrics {
         let t = e.tick;
         self.driven += ((t.x - e.from.x).powi(2) + (t.y - e.from.y).powi(2)).sqrt();
         self.min_clearance = self.min_clearance.min(t.clearance);
+        self.lane
+            .step(e.from, P::new(t.x, t.y), t.heading, t.steer, t.clearance);
     }
 
     fn on_incident(&mut self, incident: &Incident) {

@@ -52,7 +52,8 @@ impl<'w> Episode<'w> {
         let started = std::time::Instant::now();
         let spec = &world.spec;
         let sim = Sim::new(world, cfg.seed);
-        let metrics = Metrics::new(sim.clearance());
+        let metrics =
+            Metrics::new(sim.clearance()).with_lanes(super::lane_metrics::LaneMetrics::new(world));
         Episode {
             world,
             pipeline: Pipeline::new(cfg.planner.build(&spec.planner)),
@@ -284,6 +285,7 @@ impl<'w> Episode<'w> {
         timing.mpc_solve_ms_median = percentile(&mpc_times, 0.5);
         timing.mpc_solve_ms_max = mpc_times.last().copied().unwrap_or(0.0);
         timing.wall_ms = self.started.elapsed().as_secs_f64() * 1000.0;
+        let lanes = m.lane.finish(self.sim.time());
         let summary = Summary {
             world: self.world.name.clone(),
             planner: self.cfg.planner.name().into(),
@@ -310,6 +312,10 @@ impl<'w> Episode<'w> {
             planning_iterations: m.iterations,
             path_length_m: m.path_length.unwrap_or(0.0),
             driven_length_m: m.driven,
+            wrong_lane_m: lanes.wrong_lane_m,
+            lane_offset_rms_m: lanes.lane_offset_rms_m,
+            steer_reversals_per_100m: lanes.steer_reversals_per_100m,
+            mean_speed_mps: lanes.mean_speed_mps,
             mpc_failures: self.tracker.longitudinal().failures(),
             replan_causes: m.causes,
             timing,

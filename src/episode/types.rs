@@ -214,6 +214,16 @@ pub struct Summary {
     pub path_length_m: f64,
     /// Distance the rear axle drove [m].
     pub driven_length_m: f64,
+    /// Metres driven in a lane of the opposite direction [m] (`None`: the world has no
+    /// lanes; see [`super::lane_metrics`]).
+    pub wrong_lane_m: Option<f64>,
+    /// RMS distance of the rear axle to the route where no obstacle is within 10 m [m]
+    /// (`None`: no route, or no such tick).
+    pub lane_offset_rms_m: Option<f64>,
+    /// Sign changes of the steering angle per 100 m driven.
+    pub steer_reversals_per_100m: f64,
+    /// Distance driven / simulated time [m/s].
+    pub mean_speed_mps: f64,
     /// MPC ticks that fell back to braking.
     pub mpc_failures: u64,
     /// Names of obstacles that caused a replan, in order.

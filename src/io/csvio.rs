@@ -85,6 +85,14 @@ pub struct EpisodeRow {
     pub path_length_m: f64,
     /// Distance driven [m].
     pub driven_length_m: f64,
+    /// Metres driven in a lane of the opposite direction [m] (empty without lanes).
+    pub wrong_lane_m: Option<f64>,
+    /// RMS distance to the route away from obstacles [m] (empty without a route).
+    pub lane_offset_rms_m: Option<f64>,
+    /// Steering reversals per 100 m.
+    pub steer_reversals_per_100m: f64,
+    /// Mean speed [m/s].
+    pub mean_speed_mps: f64,
     /// MPC ticks that fell back to braking.
     pub mpc_failures: u64,
     /// Obstacles that caused a replan, joined by `;`.
@@ -127,6 +135,10 @@ pub const HEADER: &[&str] = &[
     "planning_iterations",
     "path_length_m",
     "driven_length_m",
+    "wrong_lane_m",
+    "lane_offset_rms_m",
+    "steer_reversals_per_100m",
+    "mean_speed_mps",
     "mpc_failures",
     "replan_causes",
     "timing_planning_ms_total",
@@ -182,6 +194,10 @@ impl EpisodeRow {
             planning_iterations: s.planning_iterations,
             path_length_m: s.path_length_m,
             driven_length_m: s.driven_length_m,
+            wrong_lane_m: s.wrong_lane_m,
+            lane_offset_rms_m: s.lane_offset_rms_m,
+            steer_reversals_per_100m: s.steer_reversals_per_100m,
+            mean_speed_mps: s.mean_speed_mps,
             mpc_failures: s.mpc_failures,
             replan_causes: s.replan_causes.join(";"),
             timing_planning_ms_total: s.timing.planning_ms_total,

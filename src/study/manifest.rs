@@ -178,8 +178,10 @@ pub struct WorldEntry {
     pub ego_width: f64,
 }
 
-/// The `study.json` format this build writes (2: `episodes.csv` has `escape_plans`).
-pub const MANIFEST_VERSION: u32 = 2;
+/// The `study.json` format this build writes (2: `episodes.csv` has `escape_plans`; 3: and
+/// the lane metrics `wrong_lane_m`, `lane_offset_rms_m`, `steer_reversals_per_100m`,
+/// `mean_speed_mps`).
+pub const MANIFEST_VERSION: u32 = 3;
 
 /// What a study directory holds (`study.json`): everything that fixes its episode set.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -59,6 +59,15 @@ pub struct SummaryRow {
     /// Share of episodes that planned at least once at the escape radius w/2 (their start
     /// was invalid under r_s; see `episode::ReplanPolicy`).
     pub escape_rate: f64,
+    /// Mean metres driven in a lane of the opposite direction [m] (over episodes in worlds
+    /// with lanes; NaN without).
+    pub wrong_lane_mean_m: f64,
+    /// Mean RMS distance to the route away from obstacles [m] (NaN without a route).
+    pub lane_offset_rms_mean_m: f64,
+    /// Mean steering reversals per 100 m.
+    pub steer_reversals_per_100m_mean: f64,
+    /// Mean of the episodes' mean speeds [m/s].
+    pub mean_speed_mean_mps: f64,
 }
 
 /// Wilson score interval for `k` successes of `n` at 95 % (z = 1.96).
@@ -134,6 +143,10 @@ pub fn summarize(m: &Manifest, rows: &[EpisodeRow]) -> Vec<SummaryRow> {
                 time_to_goal_mean_s: mean(g.iter().filter_map(|r| r.time_to_goal_s)),
                 path_length_mean_m: mean(g.iter().map(|r| r.path_length_m)),
                 escape_rate: rate(g.iter().filter(|r| r.escape_plans > 0).count()),
+                wrong_lane_mean_m: mean(g.iter().filter_map(|r| r.wrong_lane_m)),
+                lane_offset_rms_mean_m: mean(g.iter().filter_map(|r| r.lane_offset_rms_m)),
+                steer_reversals_per_100m_mean: mean(g.iter().map(|r| r.steer_reversals_per_100m)),
+                mean_speed_mean_mps: mean(g.iter().map(|r| r.mean_speed_mps)),
             }
         })
         .collect()
