@@ -181,7 +181,7 @@ proptest! {
                         prop_assert!(fine.valid(&s), "{} smoothed path invalid at {:?}", kind.name(), s);
                     }
                 }
-                PlanStatus::NoPath | PlanStatus::Infeasible | PlanStatus::InvalidGoal | PlanStatus::InvalidStart => {}
+                PlanStatus::NoPath | PlanStatus::Infeasible | PlanStatus::Exhausted | PlanStatus::InvalidGoal | PlanStatus::InvalidStart => {}
             }
         }
     }

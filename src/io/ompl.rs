@@ -71,7 +71,7 @@ pub fn status_index(s: PlanStatus) -> usize {
     match s {
         PlanStatus::Solved => 6,
         PlanStatus::NoPath => 4,
-        PlanStatus::Infeasible => 9,
+        PlanStatus::Infeasible | PlanStatus::Exhausted => 9,
         PlanStatus::InvalidStart => 1,
         PlanStatus::InvalidGoal => 2,
     }

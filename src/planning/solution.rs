@@ -16,9 +16,13 @@ pub enum PlanStatus {
     Solved,
     /// The iteration (or time) budget ran out without a path.
     NoPath,
-    /// A resolution-complete search (Hybrid A*) proved that there is no path: none at its
-    /// finest resolution, or none at all when the destination is unreachable in its 2-D grid.
+    /// A search proved that there is no path at all (Hybrid A*: the destination is
+    /// unreachable in its 2-D grid of the cells the rear axle can occupy).
     Infeasible,
+    /// A resolution-complete search (Hybrid A*) found nothing at its finest resolution: no
+    /// path made of its primitives and cells, which a finer search or a sampling planner may
+    /// still find.
+    Exhausted,
     /// The start state is invalid (collides, off the road).
     InvalidStart,
     /// The destination is unusable (inside an obstacle or off the road).
@@ -32,6 +36,7 @@ impl PlanStatus {
             PlanStatus::Solved => "solved",
             PlanStatus::NoPath => "no_path",
             PlanStatus::Infeasible => "infeasible",
+            PlanStatus::Exhausted => "exhausted",
             PlanStatus::InvalidStart => "invalid_start",
             PlanStatus::InvalidGoal => "invalid_goal",
         }

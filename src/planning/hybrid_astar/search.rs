@@ -208,7 +208,8 @@ impl<'p> Search<'p> {
     }
 
     /// Records the explored tree and ends `run` with the path to `found`, or without one
-    /// (`Infeasible` when the search proved there is none at its resolution, `NoPath` when
+    /// (`Infeasible` when the 2-D grid proved there is none, `Exhausted` when there is none at
+    /// its finest resolution, `NoPath` when
     /// the budget ran out), the [`Trace`] in the solution's details; `before` are the
     /// expansions of coarser searches that came first.
     fn finish(mut self, found: Option<usize>, mut run: Run, before: usize) -> Solution {
@@ -227,7 +228,8 @@ impl<'p> Search<'p> {
                 run.finish(raw, dense, self.checker)
             }
             None => run.fail(match trace.ending {
-                Ending::Exhausted | Ending::Unreachable => PlanStatus::Infeasible,
+                Ending::Unreachable => PlanStatus::Infeasible,
+                Ending::Exhausted => PlanStatus::Exhausted,
                 _ => PlanStatus::NoPath,
             }),
         };

@@ -149,7 +149,7 @@ fn a_dead_end_empties_the_open_set() {
     let w = World::from_ron_str(src).unwrap();
     let p = w.problem_at_start();
     let sol = plan(spec(), &p, 0);
-    assert_eq!(sol.status, PlanStatus::Infeasible);
+    assert_eq!(sol.status, PlanStatus::Exhausted);
     let t = trace(&sol);
     assert_eq!(t.ending, Ending::Exhausted, "{t:?}");
     assert!(
