@@ -318,6 +318,29 @@ pub fn point_segment_distance(p: P, a: P, b: P) -> f64 {
     (p - (a + ab * t)).norm()
 }
 
+/// Distance from `q` to the polyline `pts` [m] (∞ for fewer than two points).
+pub fn point_polyline_distance(q: P, pts: &[P]) -> f64 {
+    pts.windows(2)
+        .map(|w| point_segment_distance(q, w[0], w[1]))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// A Dijkstra frontier entry for [`std::collections::BinaryHeap`]: the smallest cost pops
+/// first, ties by the smaller index (so the order is deterministic).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MinCost(pub f64, pub usize);
+impl Eq for MinCost {}
+impl Ord for MinCost {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        o.0.total_cmp(&self.0).then_with(|| o.1.cmp(&self.1))
+    }
+}
+impl PartialOrd for MinCost {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
 /// The part of the convex polygon `poly` inside the box `lo`..`hi` (Sutherland–Hodgman
 /// against the four sides); empty when they do not overlap.
 pub fn clip_convex_to_box(poly: &[P], lo: P, hi: P) -> Vec<P> {

@@ -48,12 +48,6 @@ pub struct LaneMetrics {
     driven: f64,
 }
 
-fn dist_to_polyline(q: P, pts: &[P]) -> f64 {
-    pts.windows(2)
-        .map(|w| crate::geometry::point_segment_distance(q, w[0], w[1]))
-        .fold(f64::INFINITY, f64::min)
-}
-
 /// Whether `q` is inside `lane` with a direction of travel there more than 90° from
 /// `heading`.
 fn against(lane: &Lane, q: P, heading: f64) -> bool {
@@ -104,7 +98,7 @@ impl LaneMetrics {
             && r.len() >= 2
             && clearance > FREE_CLEARANCE
         {
-            let d = dist_to_polyline(to, r);
+            let d = crate::geometry::point_polyline_distance(to, r);
             self.offset_sq += d * d;
             self.offset_n += 1;
         }

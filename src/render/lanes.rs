@@ -49,12 +49,6 @@ fn offset(pts: &[P], d: f64) -> Vec<P> {
         .collect()
 }
 
-fn dist_to_polyline(q: P, pts: &[P]) -> f64 {
-    pts.windows(2)
-        .map(|w| crate::geometry::point_segment_distance(q, w[0], w[1]))
-        .fold(f64::INFINITY, f64::min)
-}
-
 impl Scene {
     /// Lane markings and direction arrows (nothing for a world without lanes).
     pub(super) fn base_lanes(&mut self, world: &World) -> String {
@@ -89,11 +83,11 @@ impl Scene {
                     if i == j {
                         continue;
                     }
-                    if dist_to_polyline(mid, &b.left) < SHARED {
+                    if crate::geometry::point_polyline_distance(mid, &b.left) < SHARED {
                         kind = Some(true);
                         break;
                     }
-                    if dist_to_polyline(mid, &b.right) < SHARED {
+                    if crate::geometry::point_polyline_distance(mid, &b.right) < SHARED {
                         kind = Some(false);
                     }
                 }

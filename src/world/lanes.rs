@@ -9,11 +9,10 @@
 //! lines and connectors (Dijkstra), drawn as one polyline from the start's projection onto
 //! its lane to the destination's projection onto its lane.
 
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use super::World;
-use crate::geometry::{P, convex_contains};
+use crate::geometry::{MinCost, P, convex_contains};
 use crate::vehicle::wrap_angle;
 
 /// Largest gap between one lane's end and the next one's start that counts as the same
@@ -105,20 +104,6 @@ fn connector(a: P, ha: f64, b: P, hb: f64, n: usize) -> Vec<P> {
         .collect()
 }
 
-#[derive(PartialEq)]
-struct Item(f64, usize);
-impl Eq for Item {}
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then_with(|| o.1.cmp(&self.1))
-    }
-}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-
 impl World {
     /// The world's lanes (with at least two points each).
     pub fn lanes(&self) -> Vec<Lane> {
@@ -199,8 +184,8 @@ impl World {
         let mut dist = vec![f64::INFINITY; n];
         let mut prev: Vec<Option<(usize, usize)>> = vec![None; n];
         dist[from] = 0.0;
-        let mut heap = BinaryHeap::from([Item(0.0, from)]);
-        while let Some(Item(c, i)) = heap.pop() {
+        let mut heap = BinaryHeap::from([MinCost(0.0, from)]);
+        while let Some(MinCost(c, i)) = heap.pop() {
             if c > dist[i] || i == to {
                 continue;
             }
@@ -208,7 +193,7 @@ impl World {
                 if c + w < dist[*j] {
                     dist[*j] = c + w;
                     prev[*j] = Some((i, e));
-                    heap.push(Item(c + w, *j));
+                    heap.push(MinCost(c + w, *j));
                 }
             }
         }

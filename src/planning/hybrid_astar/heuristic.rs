@@ -3,12 +3,11 @@
 //! destination over the cells the rear axle can occupy (holonomic, with obstacles and
 //! curbs).
 
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use dubins_paths::f64::{DubinsPath, PosRot};
 
-use crate::geometry::{P, convex_contains, point_segment_distance};
+use crate::geometry::{MinCost, P, convex_contains, point_segment_distance};
 use crate::planning::problem::Problem;
 use crate::vehicle::{State, wrap_angle};
 
@@ -112,20 +111,6 @@ pub struct Holonomic {
     free: Vec<bool>,
 }
 
-#[derive(PartialEq)]
-struct Item(f64, usize);
-impl Eq for Item {}
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then_with(|| o.1.cmp(&self.1))
-    }
-}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-
 impl Holonomic {
     /// The grid of `problem` with cells of `cell` [m] (coarsened above 4 million cells),
     /// and Dijkstra's distances from the destination's cell.
@@ -224,10 +209,10 @@ impl Holonomic {
         self.free[g] = true;
         self.dist[g] = 0.0;
         let mut heap = BinaryHeap::new();
-        heap.push(Item(0.0, g));
+        heap.push(MinCost(0.0, g));
         let (nx, ny) = (self.nx as i64, self.ny as i64);
         let diag = self.cell * std::f64::consts::SQRT_2;
-        while let Some(Item(d, k)) = heap.pop() {
+        while let Some(MinCost(d, k)) = heap.pop() {
             if d > self.dist[k] {
                 continue;
             }
@@ -253,7 +238,7 @@ impl Holonomic {
                 let step = if di != 0 && dj != 0 { diag } else { self.cell };
                 if d + step < self.dist[n] {
                     self.dist[n] = d + step;
-                    heap.push(Item(d + step, n));
+                    heap.push(MinCost(d + step, n));
                 }
             }
         }
