@@ -364,14 +364,18 @@ fn plan(
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
+        let path = if sol.status == PlanStatus::Solved {
+            format!("path {length:.2} m")
+        } else {
+            "no path".to_string()
+        };
         println!(
-            "{} {}: {} — {} iterations, {:.3} ms, path {:.2} m, {} trees{}",
+            "{} {}: {} — {} iterations, {:.3} ms, {path}, {} trees{}",
             w.name,
             kind.name(),
             sol.status.name(),
             sol.stats.iterations,
             sol.stats.wall_time_s * 1000.0,
-            length,
             sol.trees.len(),
             output
                 .map(|o| format!(", picture {}", o.display()))

@@ -114,9 +114,12 @@ impl Solution {
         self.details.as_deref()?.downcast_ref()
     }
 
-    /// Length of the smoothed path [m] (0 when unsolved).
+    /// Length of the smoothed path [m] (0 when unsolved; never −0, which an empty `sum`
+    /// of floats gives).
     pub fn path_length(&self) -> f64 {
-        self.smoothed.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+        self.smoothed
+            .windows(2)
+            .fold(0.0, |s, w| s + (w[1] - w[0]).norm())
     }
 }
 
