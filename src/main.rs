@@ -414,11 +414,19 @@ fn compare(
     ompl_log: Option<&Path>,
     closed_loop: Option<(&str, usize)>,
 ) -> anyhow::Result<ExitCode> {
+    if runs == 0 {
+        return Err(BadInput("--runs: must be at least 1".into()).into());
+    }
     let mut w = load(world)?;
     let specs = planners
         .split(',')
         .map(|s| planner_spec(s.trim()))
         .collect::<anyhow::Result<Vec<_>>>()?;
+    for (i, s) in specs.iter().enumerate() {
+        if specs[..i].iter().any(|t| t.name() == s.name()) {
+            return Err(BadInput(format!("--planners: {} is listed twice", s.name())).into());
+        }
+    }
     let problem = w.problem_at_start();
     let started = std::time::SystemTime::now();
     let t0 = std::time::Instant::now();

@@ -349,3 +349,28 @@ fn failed_output_write_leaves_previous_results_intact() {
     assert!(stray.is_empty(), "{stray:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `compare` refuses zero runs and a planner listed twice as bad input (exit 2, a message on
+/// stderr), instead of printing an empty or doubled table.
+#[test]
+fn compare_refuses_zero_runs_and_repeated_planners() {
+    let world = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
+    for (args, want) in [
+        (vec!["--runs", "0"], "--runs: must be at least 1"),
+        (
+            vec!["--runs", "1", "--planners", "prrt,rrt,prrt"],
+            "--planners: prrt is listed twice",
+        ),
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_prrtc"))
+            .arg("compare")
+            .arg(world)
+            .args(&args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(out.stdout.is_empty(), "{args:?}: printed a table");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+}
