@@ -374,3 +374,16 @@ fn compare_refuses_zero_runs_and_repeated_planners() {
         assert!(err.contains(want), "{args:?}: {err}");
     }
 }
+
+/// A world file that cannot be read is named once with the OS's reason once (exit 2).
+#[test]
+fn an_unreadable_world_is_reported_once() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_prrtc"))
+        .args(["run", "/nonexistent/nothere.ron"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.matches("nothere.ron").count(), 1, "{err}");
+    assert_eq!(err.matches("os error 2").count(), 1, "{err}");
+}

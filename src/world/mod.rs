@@ -27,12 +27,13 @@ pub const MAX_FILE_BYTES: u64 = 8 * 1024 * 1024;
 #[derive(Debug, thiserror::Error)]
 pub enum WorldError {
     /// The file could not be read.
-    #[error("{file}: cannot read: {source}")]
+    #[error("{file}: cannot read: {cause}")]
     Io {
         /// File name.
         file: String,
-        /// Cause.
-        source: std::io::Error,
+        /// Cause (in the message, not an error source, so a report of the error chain
+        /// names it once).
+        cause: std::io::Error,
     },
     /// The file is larger than [`MAX_FILE_BYTES`].
     #[error("{file}: file is {size} bytes, over the {MAX_FILE_BYTES}-byte limit for world files")]
@@ -90,9 +91,9 @@ impl World {
     pub fn load(path: impl AsRef<Path>) -> Result<World, WorldError> {
         let path = path.as_ref();
         let file = path.display().to_string();
-        let meta = std::fs::metadata(path).map_err(|source| WorldError::Io {
+        let meta = std::fs::metadata(path).map_err(|cause| WorldError::Io {
             file: file.clone(),
-            source,
+            cause,
         })?;
         if meta.len() > MAX_FILE_BYTES {
             return Err(WorldError::TooLarge {
@@ -100,13 +101,13 @@ impl World {
                 size: meta.len(),
             });
         }
-        let bytes = std::fs::read(path).map_err(|source| WorldError::Io {
+        let bytes = std::fs::read(path).map_err(|cause| WorldError::Io {
             file: file.clone(),
-            source,
+            cause,
         })?;
         let text = String::from_utf8(bytes).map_err(|e| WorldError::Io {
             file: file.clone(),
-            source: std::io::Error::new(std::io::ErrorKind::InvalidData, e.utf8_error()),
+            cause: std::io::Error::new(std::io::ErrorKind::InvalidData, e.utf8_error()),
         })?;
         let mut w = Self::from_ron_named(&text, &file)?;
         if w.spec.name.is_none() {
