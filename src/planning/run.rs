@@ -120,6 +120,7 @@ impl<'a> Run<'a> {
             goal,
             considered,
             biased,
+            self.explorer.whole.as_ref(),
         )
     }
 

@@ -1,6 +1,8 @@
 //! Sampling: uniform with goal bias (RRT) or the position probability map (pRRT), and the
 //! per-cell caches the maps of one plan, and of one planner's successive plans, share.
 
+use std::sync::Arc;
+
 use rand::RngExt;
 
 use super::ppm;
@@ -19,7 +21,7 @@ pub const RRT_GOAL_BIAS: f64 = 0.05;
 pub struct Sampler {
     kind: Kind,
     map: ppm::Ppm,
-    whole: Option<WholeMap>,
+    whole: Option<Arc<AreaSampler>>,
 }
 
 enum Kind {
@@ -40,8 +42,10 @@ pub const WHOLE_MAP_FRACTION: f64 = 0.05;
 /// whatever the planner's own sampler does (the probability map's goal bias puts nearly
 /// every sample at the goal).
 pub struct Explorer {
-    region: Option<WholeMap>,
-    whole: Option<WholeMap>,
+    region: Option<AreaSampler>,
+    /// The whole map's drivable area when the region is smaller than the bounds, shared
+    /// with the run's samplers.
+    pub(crate) whole: Option<Arc<AreaSampler>>,
 }
 
 impl Explorer {
@@ -54,9 +58,9 @@ impl Explorer {
             .map(|r| crate::geometry::clip_convex_to_box(r, lo, hi))
             .collect();
         Explorer {
-            region: WholeMap::new(&clipped),
+            region: AreaSampler::new(&clipped),
             whole: if (lo, hi) != p.bounds {
-                WholeMap::new(&p.roads)
+                AreaSampler::new(&p.roads).map(Arc::new)
             } else {
                 None
             },
@@ -74,14 +78,15 @@ impl Explorer {
     }
 }
 
-/// Uniform sampling over convex pieces (triangle fans weighted by area).
-struct WholeMap {
+/// Uniform sampling over convex pieces (triangle fans weighted by area): the road pieces of
+/// the whole map, or those clipped to the region.
+pub(crate) struct AreaSampler {
     triangles: Vec<[P; 3]>,
     /// Cumulative areas [m²].
     cumulative: Vec<f64>,
 }
 
-impl WholeMap {
+impl AreaSampler {
     fn new(roads: &[Vec<P>]) -> Option<Self> {
         let mut triangles = Vec::new();
         let mut cumulative = Vec::new();
@@ -97,7 +102,7 @@ impl WholeMap {
                 }
             }
         }
-        (total > 0.0).then_some(WholeMap {
+        (total > 0.0).then_some(AreaSampler {
             triangles,
             cumulative,
         })
@@ -203,7 +208,8 @@ impl DrivableCache {
     }
 }
 
-/// A sampler toward `goal` over the obstacles in `considered` (see [`super::Run::sampler`]).
+/// A sampler toward `goal` over the obstacles in `considered` (see [`super::Run::sampler`]);
+/// `whole` is the run's whole-map sampler, drawn from when the region is smaller than the bounds.
 pub(crate) fn sampler(
     p: &Problem,
     cache: &mut PpmCache,
@@ -211,6 +217,7 @@ pub(crate) fn sampler(
     goal: P,
     considered: &[usize],
     biased: bool,
+    whole: Option<&Arc<AreaSampler>>,
 ) -> Sampler {
     let c = p.config;
     let (min, max) = p.region();
@@ -273,11 +280,7 @@ pub(crate) fn sampler(
     {
         d.offer(key, cells);
     }
-    let whole = if (min, max) != p.bounds {
-        WholeMap::new(&p.roads)
-    } else {
-        None
-    };
+
     let kind = if biased {
         Kind::Ppm
     } else {
@@ -286,7 +289,11 @@ pub(crate) fn sampler(
             goal_bias: RRT_GOAL_BIAS,
         }
     };
-    Sampler { kind, map, whole }
+    Sampler {
+        kind,
+        map,
+        whole: whole.cloned(),
+    }
 }
 
 #[cfg(test)]

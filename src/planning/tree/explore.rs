@@ -73,18 +73,6 @@ impl Tree {
             .nearest_one::<SquaredEuclidean<f64>>()
             .execute();
         let near = (nn.item as usize).min(self.nodes.len() - 1);
-        self.explore_from(near, checker, steering, target, rng)
-    }
-
-    /// A random control (see [`Tree::explore`]) from node `near`.
-    pub fn explore_from(
-        &mut self,
-        near: usize,
-        checker: &Checker,
-        steering: &Steering,
-        target: &Target,
-        rng: &mut PlanRng,
-    ) -> Extend {
         let node = self.nodes[near];
         let l0 = steering.step_len();
         let len = if l0 > steering.min_len {
