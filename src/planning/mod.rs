@@ -21,6 +21,7 @@
 pub mod bezier;
 pub mod hybrid_astar;
 pub mod join;
+pub mod lanes;
 pub mod params;
 pub mod pipeline;
 pub mod planner;

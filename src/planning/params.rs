@@ -87,6 +87,10 @@ pub struct PlannerConfig {
     pub connect_distance: f64,
     /// Sampling iterations of one sub-tree inside pRRT-Connect before giving that goal up.
     pub subtree_iterations: usize,
+    /// Guide pRRT and pRRT-Connect along the world's route and its lanes (route following
+    /// and a lane prior in the probability map, [`super::lanes`]); Hybrid A* prices the
+    /// oncoming lane. No effect in a world without lanes. `false`: the paper's planners.
+    pub lane_prior: bool,
 }
 
 impl Default for PlannerConfig {
@@ -110,6 +114,7 @@ impl Default for PlannerConfig {
             curb_margin: 0.5,
             connect_distance: 1.0,
             subtree_iterations: 200,
+            lane_prior: true,
         }
     }
 }

@@ -83,6 +83,9 @@ pub struct Problem {
     /// A state constraint the caller injects (OMPL's StateValidityChecker): every
     /// planner's checker consults it after the geometric checks.
     pub constraint: Option<super::validity::traits::Constraint>,
+    /// The route and lanes of the world, when it has a route ([`super::lanes`]); used by
+    /// the guided planners when `config.lane_prior` is set.
+    pub guide: Option<std::sync::Arc<super::lanes::LaneGuide>>,
 }
 
 impl Problem {
@@ -113,6 +116,11 @@ impl Problem {
             heading: self.goal_heading,
             speed: 0.0,
         }
+    }
+
+    /// The lane guide, when the world has a route and the config uses it.
+    pub fn lane_guide(&self) -> Option<&super::lanes::LaneGuide> {
+        self.guide.as_deref().filter(|_| self.config.lane_prior)
     }
 
     /// Footprint clearance the safety radius implies, r_s − w/2 [m].

@@ -72,6 +72,7 @@ impl Planner for Rrt {
         let prob = self.prob();
         let name = self.name().to_string();
         let mut run = Run::new(problem, rng, ptc).with_cache(&self.drivable);
+        run.guided = prob;
         let all: Vec<usize> = (0..problem.obstacles.len()).collect();
         if let Some(s) = run.precheck(checker) {
             return run.fail(s);

@@ -5,11 +5,12 @@
 
 use std::time::Instant;
 
+use super::lanes::{self, LaneGuide};
 use super::problem::{Problem, Target};
 use super::sampling::{self, DrivableCache, Explorer, PlanRng, PpmCache, SampleSource, Sampler};
 use super::solution::{PlanStatus, Solution, Stats, TreeRecord};
 use super::termination::Termination;
-use super::tree::{Extend, Steering, Tree};
+use super::tree::{self, Extend, Steering, Tree};
 use super::validity::Checker;
 use crate::geometry::P;
 use crate::vehicle::State;
@@ -40,6 +41,10 @@ pub struct Run<'a> {
     /// failure leads to a complete one (pRRT-Connect's intermediate-goal search, whose
     /// fallback is pRRT with every obstacle). Default false.
     pub stop_when_stuck: bool,
+    /// When set, trees grown toward the problem's destination follow the world's route
+    /// ([`super::lanes`]; pRRT and pRRT-Connect set it, RRT and RRT-Connect do not).
+    /// Default false.
+    pub guided: bool,
     ppm_cache: PpmCache,
     drivable: Option<&'a DrivableCache>,
     started: Instant,
@@ -59,6 +64,7 @@ impl<'a> Run<'a> {
             tree_sizes: Vec::new(),
             initial_iterations: None,
             stop_when_stuck: false,
+            guided: false,
             ppm_cache: PpmCache::default(),
             drivable: None,
             started: Instant::now(),
@@ -151,6 +157,19 @@ impl<'a> Run<'a> {
         join: impl Fn(&Tree, usize) -> Option<usize>,
     ) -> Option<(usize, Option<usize>)> {
         let stop = self.within(max_iters);
+        let guide = self
+            .problem
+            .guide
+            .clone()
+            .filter(|_| self.guided && self.problem.config.lane_prior)
+            .filter(|_| !tree.reversed && *target == self.problem.goal);
+        let mut tried = Vec::new();
+        if let Some(g) = &guide
+            && tree.len() == 1
+            && let Some(id) = self.follow_route(tree, 0, g, checker, target, &stop, &mut tried)
+        {
+            return Some((id, join(tree, id)));
+        }
         loop {
             if stop.should_stop(self.iterations) || (self.stop_when_stuck && tree.stuck()) {
                 break;
@@ -170,11 +189,49 @@ impl<'a> Run<'a> {
                     if let Some(j) = join(tree, id) {
                         return Some((id, Some(j)));
                     }
+                    if let Some(g) = &guide
+                        && let Some(r) =
+                            self.follow_route(tree, id, g, checker, target, &stop, &mut tried)
+                    {
+                        return Some((r, join(tree, r)));
+                    }
                 }
                 Extend::Reached(id) => return Some((id, join(tree, id))),
             }
         }
         None
+    }
+
+    /// Follows the route from node `node` when it lies on the route and no follow started
+    /// within two tree motions of its projection before (`tried`: arc lengths of earlier
+    /// starts); each motion is one iteration. Returns the node that reached `target`.
+    #[allow(clippy::too_many_arguments)]
+    fn follow_route(
+        &mut self,
+        tree: &mut Tree,
+        node: usize,
+        guide: &LaneGuide,
+        checker: &Checker,
+        target: &Target,
+        stop: &Termination,
+        tried: &mut Vec<f64>,
+    ) -> Option<usize> {
+        let st = tree.nodes()[node].state;
+        let pr = lanes::on_route(guide, P::new(st.x, st.y), st.heading)?;
+        let spacing = 2.0 * self.steering.step_len();
+        if tried.iter().any(|&s| (s - pr.s).abs() < spacing) || stop.should_stop(self.iterations) {
+            return None;
+        }
+        tried.push(pr.s);
+        let iterations = &mut self.iterations;
+        let more = || {
+            if stop.should_stop(*iterations) {
+                return false;
+            }
+            *iterations += 1;
+            true
+        };
+        tree::follow::follow(tree, node, guide, checker, &self.steering, target, more)
     }
 
     /// Start and goal checks shared by every planner.

@@ -168,6 +168,8 @@ pub(crate) struct PpmCache {
     drivable: Vec<Option<bool>>,
     /// Per obstacle index, its signed distance at each drivable cell centre [m].
     dist: Vec<Vec<Option<f64>>>,
+    /// The lane prior's relative density at each cell centre ([`super::lanes`]).
+    prior: Vec<Option<f64>>,
 }
 
 /// Which cells of the probability-map grid lie on the road, computed by a planner's first plan
@@ -270,7 +272,32 @@ pub(crate) fn sampler(
         }
         Some(d)
     };
-    let map = ppm::Ppm::build_cells(params, &mut cell);
+    let mut map = ppm::Ppm::build_cells(params, &mut cell);
+    // the lane prior of trees aiming at the destination (pRRT, pRRT-Connect's first and
+    // last trees): a ridge along the route with the goal term's mass, lowered in the
+    // obstacle band like the other terms
+    if biased
+        && goal == p.goal.pos
+        && let Some(guide) = p.lane_guide()
+    {
+        let w = guide.prior_weight(params.bias, params.sigma_m);
+        let factor = params.factor.clamp(ppm::MIN_FACTOR, 1.0);
+        let dist = &cache.dist;
+        let prior = &mut cache.prior;
+        map.add_prior(&mut |k, q| {
+            if prior.len() <= k {
+                prior.resize(k + 1, None);
+            }
+            let r = *prior[k].get_or_insert_with(|| guide.prior(*q));
+            let near = considered.iter().any(|&i| {
+                dist.get(i)
+                    .and_then(|col| col.get(k))
+                    .and_then(|d| *d)
+                    .is_some_and(|d| d < params.band)
+            });
+            w * r * if near { factor } else { 1.0 }
+        });
+    }
     if let Some(d) = drivable
         && let Some(cells) = cache
             .drivable

@@ -19,10 +19,13 @@ pub struct TrackerConfig {
     pub w_position: f64,
     /// Weight w2 on curvature-weighted speed K·v² [m·s²/m²].
     pub w_curvature: f64,
-    /// Weight w3 on (v − v_max)² [s²/m²].
+    /// Weight w3 on (v − v_ref)² [s²/m²], v_ref the speed profile ([`super::mpc::profile`]).
     pub w_speed: f64,
     /// Weight on speed changes between ticks [s²/m²].
     pub w_smooth: f64,
+    /// Lateral-acceleration limit of the speed profile [m/s²] (0: none; the steering-rate limit
+    /// of the profile always holds).
+    pub max_lateral_accel: f64,
 }
 
 impl Default for TrackerConfig {
@@ -33,9 +36,10 @@ impl Default for TrackerConfig {
             horizon: 20,
             control_horizon: 15,
             w_position: 1.0,
-            w_curvature: 20.0,
+            w_curvature: 0.0,
             w_speed: 1.0,
             w_smooth: 0.5,
+            max_lateral_accel: 2.0,
         }
     }
 }

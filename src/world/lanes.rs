@@ -13,6 +13,7 @@ use std::collections::BinaryHeap;
 
 use super::World;
 use crate::geometry::{MinCost, P, convex_contains};
+use crate::planning::lanes::{GuideLane, LaneGuide};
 use crate::vehicle::wrap_angle;
 
 /// Largest gap between one lane's end and the next one's start that counts as the same
@@ -243,5 +244,25 @@ impl World {
             lanes: chain.iter().map(|&(l, _)| lanes[l].id.clone()).collect(),
             path,
         })
+    }
+
+    /// The route and every lane as the planners see them ([`LaneGuide`]); `None` without a
+    /// route.
+    pub fn lane_guide(&self) -> Option<LaneGuide> {
+        let route = self.route()?;
+        let lanes = self.lanes();
+        let width = lanes
+            .iter()
+            .filter(|l| route.lanes.contains(&l.id))
+            .map(|l| l.width)
+            .fold(f64::INFINITY, f64::min);
+        let all = lanes
+            .into_iter()
+            .map(|l| GuideLane {
+                centre: l.centre,
+                width: l.width,
+            })
+            .collect();
+        LaneGuide::new(route.path, width, all)
     }
 }

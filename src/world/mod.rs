@@ -84,6 +84,8 @@ pub struct World {
     pub road_polygons: Vec<Vec<P>>,
     /// Curb segments: the boundary of the union of the road pieces [m].
     pub curbs: Vec<(P, P)>,
+    /// The route with the lanes, as the planners see them (`None` without a route).
+    pub guide: Option<std::sync::Arc<crate::planning::lanes::LaneGuide>>,
 }
 
 impl World {
@@ -169,13 +171,16 @@ impl World {
     pub fn from_spec(spec: WorldSpec) -> World {
         let road_polygons: Vec<Vec<P>> = spec.roads.iter().map(road_polygon).collect();
         let curbs = geometry::union_boundary(&road_polygons);
-        World {
+        let mut w = World {
             name: spec.name.clone().unwrap_or_else(|| "world".into()),
             spec,
             source: None,
             road_polygons,
             curbs,
-        }
+            guide: None,
+        };
+        w.guide = w.lane_guide().map(std::sync::Arc::new);
+        w
     }
 
     /// Safety radius r_s [m] with its default (the ego width) resolved.

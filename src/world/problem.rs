@@ -33,6 +33,7 @@ impl World {
             safety_radius,
             config: world.spec.planner,
             constraint: None,
+            guide: world.guide.clone(),
         }
     }
 

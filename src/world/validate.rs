@@ -484,6 +484,7 @@ pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
         c.non_negative("w_curvature", t.w_curvature);
         c.non_negative("w_speed", t.w_speed);
         c.non_negative("w_smooth", t.w_smooth);
+        c.non_negative("max_lateral_accel", t.max_lateral_accel);
     });
     // sim
     c.field("sim", |c| {

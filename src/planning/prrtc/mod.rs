@@ -139,6 +139,7 @@ impl Planner for Prrtc {
         rng: &mut PlanRng,
     ) -> Solution {
         let mut run = Run::new(problem, rng, ptc).with_cache(&self.drivable);
+        run.guided = true;
         if let Some(s) = run.precheck(all) {
             return run.fail(s);
         }

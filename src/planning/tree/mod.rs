@@ -25,6 +25,7 @@
 use kiddo::{MutableKdTree, SquaredEuclidean};
 
 mod explore;
+pub mod follow;
 mod index;
 
 pub use self::index::HEADING_WEIGHT;

@@ -37,6 +37,9 @@ use crate::vehicle::VehicleParams;
 
 use super::error::TrackingError;
 
+pub mod profile;
+use profile::ProfileLimits;
+
 /// Iteration limit of one QP solve.
 pub const MAX_ITER: u32 = 100;
 /// Wall-time limit of one QP solve [s]. Infinite on purpose: a wall-clock limit would make
@@ -120,8 +123,8 @@ pub struct Mpc {
     w2: f64,
     w3: f64,
     w_smooth: f64,
-    /// Number of prediction steps using u_i.
-    count: Vec<f64>,
+    /// The limits of the speed profile.
+    limits: ProfileLimits,
     /// Constant part of P's values (upper triangle, CSC order; layout in [`Mpc::p_matrix`]).
     p_base: Vec<f64>,
     /// Σ|entries| of the constant part of the *condensed* speed Hessian's upper triangle
@@ -332,7 +335,13 @@ impl Mpc {
             w2: cfg.w_curvature,
             w3,
             w_smooth: ws,
-            count,
+            limits: ProfileLimits {
+                v_max: vehicle.max_speed,
+                a_lat: cfg.max_lateral_accel,
+                steer_rate: vehicle.max_steer_rate,
+                wheelbase: vehicle.wheelbase,
+                decel: 0.5 * vehicle.max_decel,
+            },
             p_base,
             p_condensed_abs,
             a,
@@ -422,8 +431,31 @@ impl Mpc {
         let v_prev = v_now.clamp(0.0, vmax);
         let gap = s_stop - s_now; // may be +∞
         let cap = gap.max(0.0);
-        // reference offsets e_k = s_ref,k − s_0, k = 0..N
-        let e: Vec<f64> = (0..=n).map(|k| (vmax * dt * k as f64).min(cap)).collect();
+        // the speed profile ahead ([`profile`]): the reference speeds, and the caps of the
+        // free speeds, never below what braking from v_prev reaches (the QP stays feasible)
+        let ahead = vmax * dt * n as f64 + vmax * vmax / (2.0 * self.limits.decel.max(1e-3));
+        let prof = self.limits.profile(path, s_now, ahead);
+        // reference offsets e_k = s_ref,k − s_0, k = 0..N, driven at the profile speed
+        let mut e = Vec::with_capacity(n + 1);
+        let mut v_ref = Vec::with_capacity(n);
+        e.push(0.0);
+        // and brakeable to a stand at the stop point at the profile's deceleration
+        let stop_lim = |x: f64| (2.0 * self.limits.decel * (gap - x).max(0.0)).sqrt();
+        for k in 0..n {
+            let v = prof.at(s_now + e[k]).min(stop_lim(e[k])).min(vmax);
+            v_ref.push(v);
+            e.push((e[k] + v * dt).min(cap));
+        }
+        let mut v_cap = vec![vmax; m];
+        for (k, v) in v_ref.iter().enumerate() {
+            let i = k.min(m - 1);
+            v_cap[i] = v_cap[i].min(*v);
+        }
+        for (i, c) in v_cap.iter_mut().enumerate() {
+            *c = c
+                .max(v_prev - self.d_max * dt * (i + 1) as f64)
+                .clamp(0.0, vmax);
+        }
         // curvature weight per step, summed per free speed
         let mut kw = vec![0.0; m];
         for k in 0..n {
@@ -437,8 +469,8 @@ impl Mpc {
         }
         // q = [q_u; q_d; q_σ]
         let mut q = vec![0.0; m + n + 1];
-        for (i, qi) in q.iter_mut().take(m).enumerate() {
-            *qi = -2.0 * self.w3 * vmax * self.count[i];
+        for (k, v) in v_ref.iter().enumerate() {
+            q[k.min(m - 1)] -= 2.0 * self.w3 * v;
         }
         q[0] -= 2.0 * self.w_smooth * v_prev;
         for k in 1..=n {
@@ -462,7 +494,7 @@ impl Mpc {
         {
             let bi = &mut b[n..];
             for i in 0..m {
-                bi[i] = vmax;
+                bi[i] = v_cap[i];
                 bi[m + i] = 0.0;
                 bi[2 * m + i] = self.a_max * dt;
                 bi[3 * m + i] = self.d_max * dt;
@@ -515,8 +547,9 @@ impl Mpc {
         let mut prev = v_prev;
         let u: Vec<f64> = x[..m]
             .iter()
-            .map(|&v| {
-                let w = v.clamp(prev - down, prev + up).clamp(0.0, vmax);
+            .zip(&v_cap)
+            .map(|(&v, &c)| {
+                let w = v.clamp(prev - down, prev + up).clamp(0.0, c);
                 prev = w;
                 w
             })

@@ -1,0 +1,277 @@
+//! Lane guidance of the sampling planners: the route to follow and the lanes whose
+//! direction of travel a path must respect (the lanes issue, item 3). An extension of the
+//! paper, which plans on the drivable area without lanes.
+//!
+//! - **Route following.** A forward tree aiming at the destination first follows the
+//!   route's centre line with its own lattice motions ([`super::tree::follow::follow`]): from the node, the
+//!   lattice motion that ends nearest to the route point [`LOOKAHEAD_STEPS`] tree motions
+//!   ahead, until the destination is reached or no motion toward the route is valid. Every
+//!   motion costs one iteration, like an extension. A tree node that lies on the route
+//!   again — within a quarter lane width of the centre line, heading within
+//!   [`REJOIN_HEADING`] of the route's — is followed from once more, so a path that swerved
+//!   around an obstacle returns to its lane as soon as it is clear of it.
+//! - **Lane prior.** The position probability map adds a Gaussian ridge along the route
+//!   (σ = a quarter of the route lane's width) carrying as much mass as the paper's goal
+//!   term, so half of the biased samples fall along the route ([`LaneGuide::prior`]).
+//!
+//! Neither is a hard rule: where the own lane is blocked the trees grow wherever the
+//! drivable area allows (the oncoming lane included), as a driver overtaking a stopped car
+//! does. Plain RRT and RRT-Connect stay unguided (the paper's baselines); Hybrid A* prices
+//! the oncoming lane instead (its `wrong_lane_cost`).
+
+use crate::geometry::P;
+use crate::vehicle::wrap_angle;
+
+/// Route point the follower steers toward, in tree motions ahead of the node's projection.
+pub const LOOKAHEAD_STEPS: f64 = 2.0;
+/// Largest heading difference to the route at which a node counts as back on it [rad].
+pub const REJOIN_HEADING: f64 = 0.35;
+
+/// A lane with its direction of travel (the direction of its centre line).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GuideLane {
+    /// Centre line in the direction of travel [m].
+    pub centre: Vec<P>,
+    /// Width [m].
+    pub width: f64,
+}
+
+/// The route and the lanes, as the planners see them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LaneGuide {
+    route: Vec<P>,
+    /// Arc length at every route vertex [m].
+    cum: Vec<f64>,
+    /// Narrowest width of the route's lanes [m].
+    width: f64,
+    lanes: Vec<GuideLane>,
+}
+
+/// A point's projection onto the route.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Projection {
+    /// Arc length along the route [m].
+    pub s: f64,
+    /// Distance to the route [m].
+    pub offset: f64,
+    /// Heading of the route there [rad].
+    pub heading: f64,
+}
+
+impl LaneGuide {
+    /// A guide along `route` (a polyline of ≥ 2 distinct points) whose lanes are at least
+    /// `width` [m] wide, with every lane of the world; `None` for a degenerate route.
+    pub fn new(route: Vec<P>, width: f64, lanes: Vec<GuideLane>) -> Option<Self> {
+        let mut pts: Vec<P> = Vec::with_capacity(route.len());
+        for p in route {
+            if !(p.x.is_finite() && p.y.is_finite()) {
+                return None;
+            }
+            if pts.last().is_none_or(|q: &P| (p - q).norm() > 1e-9) {
+                pts.push(p);
+            }
+        }
+        if pts.len() < 2 || !(width.is_finite() && width > 0.0) {
+            return None;
+        }
+        let mut cum = vec![0.0];
+        for w in pts.windows(2) {
+            let l = cum.last().copied().unwrap_or(0.0) + (w[1] - w[0]).norm();
+            cum.push(l);
+        }
+        Some(LaneGuide {
+            route: pts,
+            cum,
+            width,
+            lanes,
+        })
+    }
+
+    /// The route polyline [m].
+    pub fn route(&self) -> &[P] {
+        &self.route
+    }
+
+    /// Route length [m].
+    pub fn length(&self) -> f64 {
+        self.cum.last().copied().unwrap_or(0.0)
+    }
+
+    /// Narrowest route lane width [m].
+    pub fn width(&self) -> f64 {
+        self.width
+    }
+
+    fn seg_heading(&self, k: usize) -> f64 {
+        let d = self.route[k + 1] - self.route[k];
+        d.y.atan2(d.x)
+    }
+
+    /// The projection of `q` onto segment `k`: (s, offset).
+    fn on_segment(&self, k: usize, q: P) -> (f64, f64) {
+        let (a, b) = (self.route[k], self.route[k + 1]);
+        let ab = b - a;
+        let l2 = ab.norm_squared();
+        let t = if l2 > 0.0 {
+            ((q - a).dot(&ab) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (self.cum[k] + t * l2.sqrt(), (q - (a + ab * t)).norm())
+    }
+
+    /// The projection of `q`, heading `heading`, onto the route: the nearest point whose
+    /// route heading is within 90° of `heading` (the nearest point at all when none is).
+    pub fn project(&self, q: P, heading: f64) -> Projection {
+        let mut best: Option<(f64, Projection)> = None;
+        for k in 0..self.route.len() - 1 {
+            let (s, offset) = self.on_segment(k, q);
+            let h = self.seg_heading(k);
+            let against = wrap_angle(heading - h).abs() > std::f64::consts::FRAC_PI_2;
+            let key = offset + if against { 1e6 } else { 0.0 };
+            if best.is_none_or(|(b, _)| key < b) {
+                best = Some((
+                    key,
+                    Projection {
+                        s,
+                        offset,
+                        heading: h,
+                    },
+                ));
+            }
+        }
+        best.map(|(_, p)| p).unwrap_or(Projection {
+            s: 0.0,
+            offset: f64::INFINITY,
+            heading: 0.0,
+        })
+    }
+
+    /// The route point at arc length `s` (clamped to the route) [m].
+    pub fn point_at(&self, s: f64) -> P {
+        let s = s.clamp(0.0, self.length());
+        let k = self
+            .cum
+            .partition_point(|&c| c <= s)
+            .clamp(1, self.cum.len() - 1)
+            - 1;
+        let l = self.cum[k + 1] - self.cum[k];
+        let t = if l > 0.0 { (s - self.cum[k]) / l } else { 0.0 };
+        self.route[k] + (self.route[k + 1] - self.route[k]) * t
+    }
+
+    /// Whether `q` lies in a lane whose direction of travel there is more than 90° from
+    /// `heading` (the oncoming lane of a car heading that way).
+    pub fn wrong_way(&self, q: P, heading: f64) -> bool {
+        self.lanes.iter().any(|lane| {
+            lane.centre.windows(2).any(|w| {
+                let ab = w[1] - w[0];
+                let l2 = ab.norm_squared();
+                if l2 <= 0.0 {
+                    return false;
+                }
+                let t = (q - w[0]).dot(&ab) / l2;
+                (0.0..=1.0).contains(&t)
+                    && (q - (w[0] + ab * t)).norm() <= lane.width / 2.0
+                    && wrap_angle(heading - ab.y.atan2(ab.x)).abs() > std::f64::consts::FRAC_PI_2
+            })
+        })
+    }
+
+    /// The lane prior's density at `c` relative to its peak, in [0, 1]: a Gaussian in the
+    /// distance to the route with σ = [`LaneGuide::sigma`].
+    pub fn prior(&self, c: P) -> f64 {
+        let s = self.sigma();
+        // beyond 6σ the ridge is below 1.6e-8 of its peak: segments farther away are skipped
+        let reach = 6.0 * s;
+        let mut d = f64::INFINITY;
+        for w in self.route.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            if c.x < a.x.min(b.x) - reach
+                || c.x > a.x.max(b.x) + reach
+                || c.y < a.y.min(b.y) - reach
+                || c.y > a.y.max(b.y) + reach
+            {
+                continue;
+            }
+            d = d.min(crate::geometry::point_segment_distance(c, a, b));
+        }
+        if d > reach {
+            return 0.0;
+        }
+        (-(d * d) / (2.0 * s * s)).exp()
+    }
+
+    /// Spread of the lane prior across the route, a quarter of the lane width [m].
+    pub fn sigma(&self) -> f64 {
+        0.25 * self.width
+    }
+
+    /// Peak weight of the lane prior that gives the ridge the mass of a goal term of bias
+    /// `bias` and spread `sigma_goal` [m]: λ·2πσ_g² = λ_r·L·√(2π)·σ_r.
+    pub fn prior_weight(&self, bias: f64, sigma_goal: f64) -> f64 {
+        let l = self.length();
+        if l <= 0.0 || sigma_goal <= 0.0 {
+            return 0.0;
+        }
+        let two_pi = std::f64::consts::TAU;
+        bias * two_pi * sigma_goal * sigma_goal / (l * two_pi.sqrt() * self.sigma())
+    }
+}
+
+/// Whether a node at `q` with `heading` is back on the route: within a quarter lane width
+/// of its centre line and heading within [`REJOIN_HEADING`] of it.
+pub fn on_route(guide: &LaneGuide, q: P, heading: f64) -> Option<Projection> {
+    let pr = guide.project(q, heading);
+    (pr.offset <= 0.25 * guide.width() && wrap_angle(heading - pr.heading).abs() <= REJOIN_HEADING)
+        .then_some(pr)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn straight() -> LaneGuide {
+        let lane = GuideLane {
+            centre: vec![P::new(0.0, 0.0), P::new(100.0, 0.0)],
+            width: 4.0,
+        };
+        let oncoming = GuideLane {
+            centre: vec![P::new(100.0, 4.0), P::new(0.0, 4.0)],
+            width: 4.0,
+        };
+        LaneGuide::new(lane.centre.clone(), 4.0, vec![lane, oncoming]).unwrap()
+    }
+
+    #[test]
+    fn projection_point_and_direction_of_travel() {
+        let g = straight();
+        assert_eq!(g.length(), 100.0);
+        let pr = g.project(P::new(30.0, 1.0), 0.0);
+        assert!((pr.s - 30.0).abs() < 1e-12 && (pr.offset - 1.0).abs() < 1e-12);
+        assert!((g.point_at(42.0) - P::new(42.0, 0.0)).norm() < 1e-12);
+        assert!((g.point_at(1e9) - P::new(100.0, 0.0)).norm() < 1e-12);
+        // in the oncoming lane heading east: wrong way; heading west there: right way
+        assert!(g.wrong_way(P::new(50.0, 4.5), 0.0));
+        assert!(!g.wrong_way(P::new(50.0, 4.5), std::f64::consts::PI));
+        assert!(!g.wrong_way(P::new(50.0, 0.5), 0.0));
+        assert!(on_route(&g, P::new(50.0, 0.9), 0.1).is_some());
+        assert!(on_route(&g, P::new(50.0, 1.1), 0.0).is_none());
+        assert!(on_route(&g, P::new(50.0, 0.0), 0.5).is_none());
+    }
+
+    #[test]
+    fn prior_ridge_has_the_goal_terms_mass() {
+        let g = straight();
+        assert!((g.prior(P::new(10.0, 0.0)) - 1.0).abs() < 1e-12);
+        let s = g.sigma();
+        assert!((g.prior(P::new(10.0, s)) - (-0.5f64).exp()).abs() < 1e-12);
+        // ridge mass λ_r·L·√(2π)·σ_r equals the goal term's λ·2πσ²
+        let (bias, sg) = (1000.0, 5.0);
+        let w = g.prior_weight(bias, sg);
+        let ridge = w * g.length() * std::f64::consts::TAU.sqrt() * s;
+        let goal = bias * std::f64::consts::TAU * sg * sg;
+        assert!((ridge / goal - 1.0).abs() < 1e-12);
+        assert!(LaneGuide::new(vec![P::new(0.0, 0.0)], 4.0, vec![]).is_none());
+    }
+}
