@@ -32,6 +32,9 @@ pub struct ReferencePath {
     s: Vec<f64>,
     heading: Vec<f64>,
     kappa: Vec<f64>,
+    /// Footprint clearance to the obstacles known when the path was planned, per point [m]
+    /// (`None`: not known).
+    clearance: Option<Vec<f64>>,
 }
 
 /// The projection of a point onto a [`ReferencePath`].
@@ -148,6 +151,7 @@ impl ReferencePath {
             s,
             heading,
             kappa,
+            clearance: None,
         })
     }
 
@@ -211,6 +215,37 @@ impl ReferencePath {
         (p, h, k)
     }
 
+    /// The path with a footprint clearance per point [m] (one value per point of
+    /// [`Self::points`]; non-finite values read as unlimited). A list of another length is
+    /// ignored.
+    pub fn with_clearance(mut self, clearance: Vec<f64>) -> Self {
+        if clearance.len() == self.pts.len() {
+            self.clearance = Some(clearance);
+        }
+        self
+    }
+
+    /// Footprint clearance at arclength `s` [m], linearly interpolated; `f64::INFINITY`
+    /// when the path carries none ([`Self::with_clearance`]).
+    pub fn clearance_at(&self, s: f64) -> f64 {
+        let Some(c) = self.clearance.as_ref() else {
+            return f64::INFINITY;
+        };
+        let s = if s.is_nan() {
+            0.0
+        } else {
+            s.clamp(0.0, self.length())
+        };
+        let i = self.segment_at(s);
+        let ds = self.s[i + 1] - self.s[i];
+        let t = ((s - self.s[i]) / ds).clamp(0.0, 1.0);
+        let (a, b) = (c[i], c[i + 1]);
+        if !(a.is_finite() && b.is_finite()) {
+            return a.min(b);
+        }
+        a + t * (b - a)
+    }
+
     /// Unsigned curvature |κ| at arclength `s` [1/m], clamped like [`Self::sample`].
     pub fn abs_curvature(&self, s: f64) -> f64 {
         self.sample(s).2.abs()
@@ -237,6 +272,10 @@ impl ReferencePath {
             s: Vec::with_capacity(steps + 1),
             heading: Vec::with_capacity(steps + 1),
             kappa: Vec::with_capacity(steps + 1),
+            clearance: self
+                .clearance
+                .as_ref()
+                .map(|_| Vec::with_capacity(steps + 1)),
         };
         for k in 0..=steps {
             let sk = if k == steps {
@@ -257,6 +296,9 @@ impl ReferencePath {
             out.s.push(sk);
             out.heading.push(h);
             out.kappa.push(c);
+            if let Some(cl) = out.clearance.as_mut() {
+                cl.push(self.clearance_at(sk));
+            }
         }
         if out.pts.len() < 2 {
             return self.clone();

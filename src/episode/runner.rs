@@ -56,7 +56,7 @@ impl<'w> Episode<'w> {
             Metrics::new(sim.clearance()).with_lanes(super::lane_metrics::LaneMetrics::new(world));
         Episode {
             world,
-            pipeline: Pipeline::new(cfg.planner.build(&spec.planner)),
+            pipeline: Pipeline::configured(cfg.planner.build(&spec.planner), &spec.planner),
             cfg: cfg.clone(),
             sim,
             tracker,

@@ -34,13 +34,14 @@ pub mod rrt_connect;
 pub mod run;
 pub mod sampling;
 pub mod simplify;
+pub mod smooth_cc;
 pub mod solution;
 pub mod tangent;
 pub mod termination;
 pub mod tree;
 pub mod validity;
 
-pub use params::{JOIN_HEADING_TOL, PlannerConfig, PlannerKind, SigmaUnits};
+pub use params::{JOIN_HEADING_TOL, PlannerConfig, PlannerKind, SigmaUnits, Smoothing};
 pub use pipeline::{Pipeline, plan};
 pub use planner::Planner;
 pub use problem::{Obstacle, Problem, Target};

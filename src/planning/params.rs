@@ -43,6 +43,16 @@ pub enum SigmaUnits {
     Metres,
 }
 
+/// The path simplifier after every planner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Smoothing {
+    /// Shortcuts plus a continuous-curvature B-spline ([`super::smooth_cc`]).
+    #[default]
+    ContinuousCurvature,
+    /// The paper's piecewise quadratic Bezier curves ([`super::simplify`]).
+    Bezier,
+}
+
 /// Planner parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -91,6 +101,8 @@ pub struct PlannerConfig {
     /// and a lane prior in the probability map, [`super::lanes`]); Hybrid A* prices the
     /// oncoming lane. No effect in a world without lanes. `false`: the paper's planners.
     pub lane_prior: bool,
+    /// The path simplifier after the planner.
+    pub smoothing: Smoothing,
 }
 
 impl Default for PlannerConfig {
@@ -115,6 +127,7 @@ impl Default for PlannerConfig {
             connect_distance: 1.0,
             subtree_iterations: 200,
             lane_prior: true,
+            smoothing: Smoothing::ContinuousCurvature,
         }
     }
 }

@@ -3,11 +3,13 @@
 
 use std::time::Instant;
 
+use super::params::{PlannerConfig, Smoothing};
 use super::planner::Planner;
 use super::problem::Problem;
 use super::registry::PlannerSpec;
 use super::sampling::PlanRng;
 use super::simplify::{PathSimplifier, PiecewiseBezier};
+use super::smooth_cc::ContinuousCurvature;
 use super::solution::Solution;
 use super::termination::Termination;
 use super::validity::Checker;
@@ -28,9 +30,23 @@ impl Pipeline {
         }
     }
 
-    /// A pipeline of a new instance of `spec` with the problem's parameters.
+    /// `planner` followed by the simplifier the configuration selects
+    /// (`planner.smoothing`).
+    pub fn configured(planner: Box<dyn Planner>, config: &PlannerConfig) -> Self {
+        let simplifier: Box<dyn PathSimplifier> = match config.smoothing {
+            Smoothing::ContinuousCurvature => Box::new(ContinuousCurvature),
+            Smoothing::Bezier => Box::new(PiecewiseBezier),
+        };
+        Pipeline {
+            planner,
+            simplifier,
+        }
+    }
+
+    /// A pipeline of a new instance of `spec` with the problem's parameters (planner and
+    /// simplifier).
     pub fn of(spec: &PlannerSpec, problem: &Problem) -> Self {
-        Self::new(spec.build(&problem.config))
+        Self::configured(spec.build(&problem.config), &problem.config)
     }
 
     /// Replaces the simplifier.
@@ -58,6 +74,23 @@ impl Pipeline {
         let checker = Checker::all(problem);
         let mut sol = self.planner.solve(problem, &checker, ptc, &mut rng);
         self.simplifier.simplify(problem, &checker, &mut sol);
+        // the footprint clearance along the path, for the tracker's speed profile
+        if let Some(r) = sol.reference.take() {
+            let c = r
+                .points()
+                .iter()
+                .zip(r.headings())
+                .map(|(p, h)| {
+                    checker.clearance(&crate::vehicle::State {
+                        x: p.x,
+                        y: p.y,
+                        heading: *h,
+                        speed: 0.0,
+                    })
+                })
+                .collect();
+            sol.reference = Some(r.with_clearance(c));
+        }
         // the plan's wall time includes smoothing and the reference path
         sol.stats.wall_time_s = t0.elapsed().as_secs_f64();
         sol

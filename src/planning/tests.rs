@@ -281,7 +281,11 @@ fn smoothing_splices_raw_segments_locally() {
         "/worlds/comparison.ron"
     ))
     .unwrap();
-    let p = w.problem_at_start();
+    let mut p = w.problem_at_start();
+    // the paper's planner and smoothing, whose splicing this tests (the route-following
+    // paths of this world need no splice)
+    p.config.smoothing = crate::planning::Smoothing::Bezier;
+    p.config.lane_prior = false;
     let all = Checker::all(&p);
     let speed = Steering::from_problem(&p).speed;
     let mut exercised = 0;

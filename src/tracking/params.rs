@@ -26,6 +26,12 @@ pub struct TrackerConfig {
     /// Lateral-acceleration limit of the speed profile [m/s²] (0: none; the steering-rate limit
     /// of the profile always holds).
     pub max_lateral_accel: f64,
+    /// Footprint clearance to an obstacle below which the speed profile slows down [m]
+    /// (0: never).
+    pub slow_clearance: f64,
+    /// Speed the profile allows at zero clearance, rising linearly to the top speed at
+    /// `slow_clearance` [m/s].
+    pub slow_speed: f64,
 }
 
 impl Default for TrackerConfig {
@@ -40,6 +46,8 @@ impl Default for TrackerConfig {
             w_speed: 1.0,
             w_smooth: 0.5,
             max_lateral_accel: 2.0,
+            slow_clearance: 1.0,
+            slow_speed: 1.5,
         }
     }
 }

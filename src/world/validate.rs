@@ -485,6 +485,8 @@ pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
         c.non_negative("w_speed", t.w_speed);
         c.non_negative("w_smooth", t.w_smooth);
         c.non_negative("max_lateral_accel", t.max_lateral_accel);
+        c.non_negative("slow_clearance", t.slow_clearance);
+        c.non_negative("slow_speed", t.slow_speed);
     });
     // sim
     c.field("sim", |c| {

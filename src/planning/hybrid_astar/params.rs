@@ -37,6 +37,11 @@ pub struct HybridAStarParams {
     /// full speed over the primitive (max_steer_rate · its duration) costs ℓ ·
     /// `slow_penalty` · (excess)/δ_max on top (see `turn_penalty`). Default 1.0.
     pub slow_penalty: f64,
+    /// Extra cost of driving in a lane against its direction of travel (the oncoming lane;
+    /// [`crate::planning::lanes`]): a metre there costs 1 + this on top of the steering
+    /// terms. Allowed, not banned: the own lane may be blocked. Only in worlds with lanes
+    /// and `planner.lane_prior`. Default 1.0.
+    pub wrong_lane_penalty: f64,
     /// Weight w of the heuristic in the open set's order f = g + w·h (weighted A*; w = 1
     /// is plain A*). Default 2.0.
     pub heuristic_weight: f64,
@@ -66,6 +71,7 @@ impl HybridAStarParams {
             turn_penalty: 0.05,
             change_penalty: 0.1,
             slow_penalty: 1.0,
+            wrong_lane_penalty: 1.0,
             heuristic_weight: 2.0,
             refinements: 2,
         }

@@ -9,6 +9,7 @@ use super::analytic::{self, Analytic};
 use super::heuristic::{Holonomic, dubins_length, dubins_to_point};
 use super::params::HybridAStarParams;
 use super::trace::{Ending, Trace};
+use crate::geometry::P;
 use crate::planning::join::join_radius;
 use crate::planning::problem::Problem;
 use crate::planning::run::Run;
@@ -156,6 +157,25 @@ impl<'p> Search<'p> {
             + self.p.turn_penalty * steer.abs() / dmax
             + self.p.change_penalty * change / dmax
             + self.p.slow_penalty * (change - full_speed).max(0.0) / dmax)
+    }
+
+    /// Cost of the part of a motion of length `len` [m] through `states` that lies in a
+    /// lane of the opposite direction (every fifth state is looked at).
+    fn lane_cost(&self, states: &[State], len: f64) -> f64 {
+        let Some(g) = self.problem.lane_guide() else {
+            return 0.0;
+        };
+        if states.is_empty() || self.p.wrong_lane_penalty <= 0.0 {
+            return 0.0;
+        }
+        let (mut n, mut wrong) = (0usize, 0usize);
+        for s in states.iter().step_by(5) {
+            n += 1;
+            if g.wrong_way(P::new(s.x, s.y), s.heading) {
+                wrong += 1;
+            }
+        }
+        self.p.wrong_lane_penalty * len * wrong as f64 / n as f64
     }
 
     fn push_goal(&mut self, parent: usize, steer: f64, g: f64, tail: Tail) {
@@ -317,7 +337,9 @@ impl<'p> Search<'p> {
         let before = self.best_goal;
         let arc_steer = (self.problem.vehicle.wheelbase / self.rho_a).atan();
         let straight = length - arc_length;
-        let cost = self.cost(straight, 0.0, 0.0) + self.cost(arc_length, arc_steer, arc_steer);
+        let cost = self.cost(straight, 0.0, 0.0)
+            + self.cost(arc_length, arc_steer, arc_steer)
+            + self.lane_cost(&dense, length);
         let tail = Tail {
             nodes,
             dense,
@@ -360,7 +382,7 @@ impl<'p> Search<'p> {
             if ok && arrived {
                 let frac = states.len() as f64 / total.max(1) as f64;
                 let end = *states.last().expect("arrived at a state");
-                let g2 = g + self.cost(len * frac, d, prev);
+                let g2 = g + self.cost(len * frac, d, prev) + self.lane_cost(&states, len * frac);
                 let tail = Tail {
                     nodes: vec![end],
                     dense: states.clone(),
@@ -369,7 +391,8 @@ impl<'p> Search<'p> {
                 self.push_goal(id, d, g2, tail);
             } else if ok {
                 let end = *states.last().expect("an arc has states");
-                self.successor(id, end, d, g + self.cost(len, d, prev));
+                let g2 = g + self.cost(len, d, prev) + self.lane_cost(&states, len);
+                self.successor(id, end, d, g2);
             }
             self.scratch = states;
         }

@@ -380,14 +380,23 @@ impl Ctx<'_> {
             heading: None,
         };
         let join_r = join::reach(&run.steering);
+        // on a route, the seeded parts end where the swerve around the hindering obstacle
+        // must begin: two join radii away from it (an S-bend of two such arcs shifts the car
+        // by a lane), so the trees leave the lane early enough to swerve smoothly
+        let swerve = 2.0 * join::join_radius(&problem.vehicle, &run.steering);
+        let hit_shape = cons.last().map(|&i| &problem.obstacles[i].shape);
+        let keep = |s: &State| {
+            problem.lane_guide().is_none()
+                || hit_shape.is_none_or(|o| o.signed_distance(&P::new(s.x, s.y)) >= swerve)
+        };
         let mut t1 = Tree::with_steer(start, false, start_steer(problem, &start));
-        hindered.prefix_into(&mut t1, checker, &run.steering);
+        hindered.prefix_into(&mut t1, checker, &run.steering, &keep);
         // (a posed sub-goal must be joined at its root exactly, so only a destination
         // region lets the reversed tree start from the seed's end)
         let seeded = goal
             .heading
             .is_none()
-            .then(|| hindered.suffix_tree(checker, &run.steering))
+            .then(|| hindered.suffix_tree(checker, &run.steering, &keep))
             .flatten();
         let mut t2 = match seeded {
             Some(t) => t,

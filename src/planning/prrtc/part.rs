@@ -34,8 +34,14 @@ impl Part {
 /// Reuse of a hindered path's valid parts by the trees around the hindering obstacle.
 impl Part {
     /// Adds to the forward tree `t` (rooted where the part starts) the part's longest
-    /// prefix whose motions are valid under `checker`.
-    pub(super) fn prefix_into(&self, t: &mut Tree, checker: &Checker, steering: &Steering) {
+    /// prefix whose motions are valid under `checker` and whose nodes all satisfy `keep`.
+    pub(super) fn prefix_into(
+        &self,
+        t: &mut Tree,
+        checker: &Checker,
+        steering: &Steering,
+        keep: &dyn Fn(&State) -> bool,
+    ) {
         let root = t.nodes()[0].state;
         let same = |a: &State| a.x == root.x && a.y == root.y && a.heading == root.heading;
         if !self.nodes.first().is_some_and(same) {
@@ -46,7 +52,9 @@ impl Part {
             let Some((steer, dt)) = self.motions[k] else {
                 break;
             };
-            if !checker.arc_valid(&self.nodes[k - 1], steering.speed, steer, dt) {
+            if !keep(&self.nodes[k])
+                || !checker.arc_valid(&self.nodes[k - 1], steering.speed, steer, dt)
+            {
                 break;
             }
             parent = t.attach(parent, self.nodes[k], steer, dt, steering);
@@ -55,8 +63,13 @@ impl Part {
 
     /// A reversed tree rooted at the part's end (a state inside the destination region)
     /// holding the part's longest suffix whose states and motions are valid under
-    /// `checker`; `None` when the end itself is invalid.
-    pub(super) fn suffix_tree(&self, checker: &Checker, steering: &Steering) -> Option<Tree> {
+    /// `checker` and whose nodes satisfy `keep`; `None` when the end itself is invalid.
+    pub(super) fn suffix_tree(
+        &self,
+        checker: &Checker,
+        steering: &Steering,
+        keep: &dyn Fn(&State) -> bool,
+    ) -> Option<Tree> {
         let n = self.nodes.len();
         let last = *self.nodes.last()?;
         if n < 2 || !checker.valid(&last) {
@@ -69,7 +82,7 @@ impl Part {
                 break;
             };
             let s = &self.nodes[j];
-            if !checker.valid(s) || !checker.arc_valid(s, steering.speed, steer, dt) {
+            if !keep(s) || !checker.valid(s) || !checker.arc_valid(s, steering.speed, steer, dt) {
                 break;
             }
             parent = t.attach(parent, *s, steer, dt, steering);

@@ -79,7 +79,7 @@ fn seeded_start_tree_holds_exactly_the_valid_prefix() {
     let (problem, seed, steering) = through_the_car();
     let car = Checker::new(&problem, &[0]);
     let mut t = Tree::new(seed.nodes[0], false);
-    seed.prefix_into(&mut t, &car, &steering);
+    seed.prefix_into(&mut t, &car, &steering, &|_| true);
     let n = t.len();
     assert!(n >= 2 && n < seed.nodes.len(), "prefix of {n} nodes");
     for k in 1..n {
@@ -92,7 +92,7 @@ fn seeded_start_tree_holds_exactly_the_valid_prefix() {
     // without the car the whole branch is kept
     let free = Checker::new(&problem, &[]);
     let mut t = Tree::new(seed.nodes[0], false);
-    seed.prefix_into(&mut t, &free, &steering);
+    seed.prefix_into(&mut t, &free, &steering, &|_| true);
     assert_eq!(t.len(), seed.nodes.len());
 }
 
@@ -101,7 +101,7 @@ fn seeded_destination_tree_drives_the_valid_suffix_forward() {
     let (problem, seed, steering) = through_the_car();
     let car = Checker::new(&problem, &[0]);
     let t = seed
-        .suffix_tree(&car, &steering)
+        .suffix_tree(&car, &steering, &|_| true)
         .expect("the seed ends past the car");
     assert!(t.reversed);
     let m = t.len();

@@ -341,6 +341,8 @@ impl Mpc {
                 steer_rate: vehicle.max_steer_rate,
                 wheelbase: vehicle.wheelbase,
                 decel: 0.5 * vehicle.max_decel,
+                slow_clearance: cfg.slow_clearance,
+                slow_speed: cfg.slow_speed,
             },
             p_base,
             p_condensed_abs,

@@ -10,8 +10,11 @@
 //! — the lateral-acceleration limit `a_lat` (a world parameter, `tracker.max_lateral_accel`)
 //! and the steering-rate limit δ̇_max (a car at speed v turns its wheels at v·|dδ/ds|). dδ/ds
 //! is a central difference over ±[`RATE_HALF_WINDOW`], the spacing of the smoothed path, so
-//! the curvature steps where two smoothing pieces meet do not read as infinite rates. A
-//! backward pass then makes the profile brakeable at `decel` (half the car's `max_decel`, a
+//! the curvature steps where two smoothing pieces meet do not read as infinite rates.
+//! Where the planned footprint passes within `tracker.slow_clearance` c₀ of an obstacle (the
+//! clearance the planning pipeline attaches to the path), also v ≤ v_slow + (v_max −
+//! v_slow)·c/c₀ with v_slow = `tracker.slow_speed`: a driver slows down to pass a parked car
+//! closely, where a tracking error costs most. A backward pass then makes the profile brakeable at `decel` (half the car's `max_decel`, a
 //! comfortable deceleration that leaves the QP room): v(s) ≤ √(v(s + Δ)² + 2·decel·Δ).
 
 use crate::path::ReferencePath;
@@ -34,6 +37,10 @@ pub struct ProfileLimits {
     pub wheelbase: f64,
     /// Deceleration the profile plans with [m/s²].
     pub decel: f64,
+    /// Clearance below which the profile slows [m] (≤ 0: never).
+    pub slow_clearance: f64,
+    /// Speed at zero clearance [m/s].
+    pub slow_speed: f64,
 }
 
 impl ProfileLimits {
@@ -54,6 +61,12 @@ impl ProfileLimits {
                     v = v.min(self.steer_rate / rate);
                 }
             }
+        }
+        let c = path.clearance_at(s);
+        if self.slow_clearance > 0.0 && c < self.slow_clearance {
+            let f = (c.max(0.0) / self.slow_clearance).min(1.0);
+            let slow = self.slow_speed.clamp(0.0, self.v_max);
+            v = v.min(slow + (self.v_max - slow) * f);
         }
         v.max(0.0)
     }
@@ -111,6 +124,8 @@ mod tests {
             steer_rate: 1.2,
             wheelbase: 2.7,
             decel: 2.0,
+            slow_clearance: 1.0,
+            slow_speed: 1.5,
         }
     }
 
