@@ -2,8 +2,8 @@
 //! path simplifier; the paper's piecewise Bezier ([`super::simplify::PiecewiseBezier`])
 //! stays selectable with `planner.smoothing: Bezier`.
 //!
-//! 1. **Shortcut.** From each raw node, the farthest later node (within [`WINDOW`] nodes)
-//!    that a [`join::join`] reaches — a curvature-bounded Dubins curve whose turning radius
+//! 1. **Shortcut.** From each raw node, the farthest of the nodes [`WINDOW`], [`WINDOW`]/2,
+//!    …, 2 ahead that a [`join::join`] reaches — a curvature-bounded Dubins curve whose turning radius
 //!    needs no more steering change than one tree motion, collision-checked with the safety
 //!    margin — replaces the nodes in between, provided it is shorter and (in a world with
 //!    lanes) drives no more metres against a lane's direction than the part it replaces
@@ -40,7 +40,7 @@ use crate::geometry::P;
 use crate::path::ReferencePath;
 use crate::vehicle::State;
 
-/// Farthest node a shortcut from a node is tried to, in raw nodes.
+/// Farthest node a shortcut from a node is tried to, in raw nodes (then half as far, …).
 pub const WINDOW: usize = 16;
 /// Spacing of the B-spline's control points [m].
 pub const KNOT: f64 = 1.0;
@@ -176,15 +176,33 @@ pub fn shortcut(
     let mut i = 0;
     while i + 1 < n {
         let mut next = None;
-        for j in ((i + 2)..n.min(i + 1 + WINDOW)).rev() {
+        // farthest first, halving the reach: WINDOW, WINDOW/2, …, 2 nodes ahead
+        let mut reach = WINDOW;
+        let mut tries = Vec::new();
+        while reach >= 2 {
+            let j = (i + reach).min(n - 1);
+            if j >= i + 2 && tries.last() != Some(&j) {
+                tries.push(j);
+            }
+            reach /= 2;
+        }
+        for j in tries {
             let old = &dense[map[i]..=map[j]];
+            // no curve is shorter than the chord: a part that is (nearly) straight already
+            // cannot be shortened; then the length and turning bounds, without collision
+            // checks
+            let chord = (raw[j].x - raw[i].x).hypot(raw[j].y - raw[i].y);
+            let old_len = length(old);
+            if old_len <= chord + 1e-3 || !join::plausible(&raw[i], &raw[j], checker, steering) {
+                continue;
+            }
             let Some(jn) = join::join(&raw[i], &raw[j], checker, steering) else {
                 continue;
             };
             let mut new = Vec::with_capacity(jn.dense.len() + 1);
             new.push(raw[i]);
             new.extend_from_slice(&jn.dense);
-            if length(&new) >= length(old) - 1e-6
+            if length(&new) >= old_len - 1e-6
                 || wrong_way_m(problem, &new) > wrong_way_m(problem, old) + WRONG_WAY_SLACK
                 || max_offset(problem, &new) > max_offset(problem, old) + OFFSET_SLACK
             {

@@ -113,6 +113,12 @@ fn slower_in_tight_curve_than_on_straight() {
         arc_max > 0.0 && arc_max < veh.max_speed - 1.0,
         "arc max {arc_max}"
     );
+    // the speed profile's lateral limit: √(a_lat·R) = √(2·5) m/s on the arc, not a crawl
+    let lateral = (2.0f64 * 5.0).sqrt();
+    assert!(
+        arc_max <= lateral + 0.05 && arc_max > lateral - 0.3,
+        "arc max {arc_max} vs {lateral}"
+    );
 }
 
 #[test]
