@@ -45,6 +45,18 @@ pub struct LaneGuide {
     /// Narrowest width of the route's lanes [m].
     width: f64,
     lanes: Vec<GuideLane>,
+    /// Uniform grid over the route's segments: cell → segment indices ([`GRID_CELL`]).
+    grid: std::collections::HashMap<(i64, i64), Vec<u32>>,
+}
+
+/// Side of the cells of the route's segment grid [m].
+const GRID_CELL: f64 = 4.0;
+
+fn grid_cell(p: P) -> (i64, i64) {
+    (
+        (p.x / GRID_CELL).floor() as i64,
+        (p.y / GRID_CELL).floor() as i64,
+    )
 }
 
 /// A point's projection onto the route.
@@ -79,11 +91,27 @@ impl LaneGuide {
             let l = cum.last().copied().unwrap_or(0.0) + (w[1] - w[0]).norm();
             cum.push(l);
         }
+        let mut grid: std::collections::HashMap<(i64, i64), Vec<u32>> = Default::default();
+        for (k, w) in pts.windows(2).enumerate() {
+            let (lo, hi) = (
+                grid_cell(P::new(w[0].x.min(w[1].x), w[0].y.min(w[1].y))),
+                grid_cell(P::new(w[0].x.max(w[1].x), w[0].y.max(w[1].y))),
+            );
+            if (hi.0 - lo.0 + 1) * (hi.1 - lo.1 + 1) > 1_000_000 {
+                return None;
+            }
+            for cx in lo.0..=hi.0 {
+                for cy in lo.1..=hi.1 {
+                    grid.entry((cx, cy)).or_default().push(k as u32);
+                }
+            }
+        }
         Some(LaneGuide {
             route: pts,
             cum,
             width,
             lanes,
+            grid,
         })
     }
 
@@ -145,6 +173,48 @@ impl LaneGuide {
             offset: f64::INFINITY,
             heading: 0.0,
         })
+    }
+
+    /// [`LaneGuide::project`] over the route segments within about `r` [m] of `q` only
+    /// (those in the grid cells the disc of radius `r` touches); `None` when there are none
+    /// or the nearest is farther than `r`.
+    pub fn project_near(&self, q: P, heading: f64, r: f64) -> Option<Projection> {
+        if !(q.x.is_finite() && q.y.is_finite() && r.is_finite() && r >= 0.0) {
+            return None;
+        }
+        let (lo, hi) = (
+            grid_cell(P::new(q.x - r, q.y - r)),
+            grid_cell(P::new(q.x + r, q.y + r)),
+        );
+        let mut segs: Vec<u32> = Vec::new();
+        for cx in lo.0..=hi.0 {
+            for cy in lo.1..=hi.1 {
+                if let Some(v) = self.grid.get(&(cx, cy)) {
+                    segs.extend_from_slice(v);
+                }
+            }
+        }
+        segs.sort_unstable();
+        segs.dedup();
+        let mut best: Option<(f64, Projection)> = None;
+        for k in segs {
+            let k = k as usize;
+            let (s, offset) = self.on_segment(k, q);
+            let h = self.seg_heading(k);
+            let against = wrap_angle(heading - h).abs() > std::f64::consts::FRAC_PI_2;
+            let key = offset + if against { 1e6 } else { 0.0 };
+            if best.is_none_or(|(b, _)| key < b) {
+                best = Some((
+                    key,
+                    Projection {
+                        s,
+                        offset,
+                        heading: h,
+                    },
+                ));
+            }
+        }
+        best.map(|(_, p)| p).filter(|p| p.offset <= r)
     }
 
     /// The route point at arc length `s` (clamped to the route) [m].
@@ -222,7 +292,7 @@ impl LaneGuide {
 /// Whether a node at `q` with `heading` is back on the route: within a quarter lane width
 /// of its centre line and heading within [`REJOIN_HEADING`] of it.
 pub fn on_route(guide: &LaneGuide, q: P, heading: f64) -> Option<Projection> {
-    let pr = guide.project(q, heading);
+    let pr = guide.project_near(q, heading, 0.25 * guide.width())?;
     (pr.offset <= 0.25 * guide.width() && wrap_angle(heading - pr.heading).abs() <= REJOIN_HEADING)
         .then_some(pr)
 }
@@ -258,6 +328,12 @@ mod tests {
         assert!(on_route(&g, P::new(50.0, 0.9), 0.1).is_some());
         assert!(on_route(&g, P::new(50.0, 1.1), 0.0).is_none());
         assert!(on_route(&g, P::new(50.0, 0.0), 0.5).is_none());
+        // the grid-limited projection agrees with the full one near the route
+        for (x, y) in [(3.0, 0.4), (57.5, -0.9), (99.0, 0.2)] {
+            let q = P::new(x, y);
+            assert_eq!(g.project_near(q, 0.0, 1.0), Some(g.project(q, 0.0)));
+        }
+        assert_eq!(g.project_near(P::new(50.0, 3.0), 0.0, 1.0), None);
     }
 
     #[test]

@@ -23,7 +23,10 @@ pub fn follow(
     let mut node = from;
     while more() {
         let st = tree.nodes()[node].state;
-        let pr = guide.project(P::new(st.x, st.y), st.heading);
+        let q = P::new(st.x, st.y);
+        let pr = guide
+            .project_near(q, st.heading, 2.0 * guide.width())
+            .unwrap_or_else(|| guide.project(q, st.heading));
         let s = pr.s + ahead;
         // past the route's end: the destination itself
         let aim = if s >= guide.length() {

@@ -22,8 +22,20 @@ pub(super) fn kd_add<const K: usize>(
     at: [f64; K],
     id: usize,
 ) -> ([f64; K], bool) {
-    let mut p = at;
     let scale = 1.0 + at.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    // every key gets its own negligible offset (a fraction of 1e-9 of the coordinates' size,
+    // from the id), so that nodes at exactly one coordinate — a route followed along x = 2.5
+    // from many nodes, every heading π/2 — do not fill one of kiddo's buckets on a split
+    // axis, where each further add would fail and retry
+    let mut p = at;
+    let mut h = (id as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    for q in p.iter_mut() {
+        h ^= h >> 29;
+        h = h.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        let u = (h >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+        *q += 1e-10 * scale * u;
+    }
+    let at = p;
     for k in 0..64 {
         if kd.add(&p, id as u32).is_ok() {
             return (p, true);
