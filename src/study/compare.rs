@@ -16,6 +16,9 @@ pub struct CompareRow {
     pub success_rate: f64,
     /// Mean sampling iterations over the solved runs (the paper's "average iterations").
     pub mean_iterations: f64,
+    /// 95 % confidence interval of `mean_iterations` ([`crate::stats::bootstrap_mean_ci95`],
+    /// seeded); `null` without solved runs.
+    pub mean_iterations_ci95: Option<[f64; 2]>,
     /// Median sampling iterations over the solved runs.
     pub median_iterations: f64,
     /// Mean sampling iterations over all runs, failed ones included (at their budget use).
@@ -43,7 +46,15 @@ pub struct Comparison {
     pub runs: usize,
     /// One row per planner.
     pub planners: Vec<CompareRow>,
+    /// With both `prrt` and `prrtc` compared: whether the obstacles hinder the tree — pRRT's
+    /// mean iterations are at least [`HINDERED_FACTOR`] × pRRT-Connect's obstacle-free first
+    /// tree (`mean_initial_iterations`); `null` otherwise.
+    pub hindered: Option<bool>,
 }
+
+/// A world is *hindered* when pRRT's mean iterations are at least this multiple of
+/// pRRT-Connect's obstacle-free first tree (the paper-method issue's definition).
+pub const HINDERED_FACTOR: f64 = 1.5;
 
 pub use crate::stats::median;
 
@@ -120,6 +131,7 @@ pub fn compare_with_runs(
                     ok as f64 / runs as f64
                 },
                 mean_iterations: mean(&iters_ok),
+                mean_iterations_ci95: crate::stats::bootstrap_mean_ci95(&iters_ok),
                 median_iterations: median(&mut iters_ok.clone()),
                 mean_iterations_all: mean(&iters_all),
                 median_planning_time_ms: median(&mut times),
@@ -130,38 +142,54 @@ pub fn compare_with_runs(
             }
         })
         .collect();
-    (
-        Comparison {
-            world: world.name.clone(),
-            runs,
-            planners: rows,
-        },
-        records,
-    )
+    let mut c = Comparison {
+        world: world.name.clone(),
+        runs,
+        planners: rows,
+        hindered: None,
+    };
+    c.hindered = c.classify();
+    (c, records)
 }
 
 impl Comparison {
+    fn row(&self, name: &str) -> Option<&CompareRow> {
+        self.planners.iter().find(|r| r.planner == name)
+    }
+
+    /// Whether the world is hindered (see [`Comparison::hindered`]).
+    fn classify(&self) -> Option<bool> {
+        let prrt = self.row("prrt")?;
+        let first = self.row("prrtc")?.mean_initial_iterations?;
+        (prrt.success_rate > 0.0).then(|| prrt.mean_iterations >= HINDERED_FACTOR * first)
+    }
+
     /// A plain-text table.
     pub fn table(&self) -> String {
         let mut s = format!(
-            "world {} — {} runs per planner (seeds 0..{})\n{:<12} {:>8} {:>10} {:>10} {:>10} {:>10} {:>10}\n",
+            "world {} — {} runs per planner (seeds 0..{})\n{:<12} {:>8} {:>10} {:>17} {:>10} {:>10} {:>10} {:>10}\n",
             self.world,
             self.runs,
             self.runs,
             "planner",
             "success",
             "mean_it",
+            "mean_it_ci95",
             "median_it",
             "mean_all",
             "med_ms",
             "length_m"
         );
         for r in &self.planners {
+            let ci = r
+                .mean_iterations_ci95
+                .map_or("—".to_string(), |[lo, hi]| format!("[{lo:.1}, {hi:.1}]"));
             s.push_str(&format!(
-                "{:<12} {:>7.0}% {:>10.1} {:>10.1} {:>10.1} {:>10.3} {:>10.2}\n",
+                "{:<12} {:>7.0}% {:>10.1} {:>17} {:>10.1} {:>10.1} {:>10.3} {:>10.2}\n",
                 r.planner,
                 r.success_rate * 100.0,
                 r.mean_iterations,
+                ci,
                 r.median_iterations,
                 r.mean_iterations_all,
                 r.median_planning_time_ms,
@@ -178,6 +206,17 @@ impl Comparison {
                     h * 100.0
                 ));
             }
+        }
+        if let (Some(h), Some(p), Some(c)) = (self.hindered, self.row("prrt"), self.row("prrtc")) {
+            let first = c.mean_initial_iterations.unwrap_or(f64::NAN);
+            s.push_str(&format!(
+                "{}: prrt {:.1} {} {HINDERED_FACTOR} × prrtc's first tree {:.1}; prrtc / prrt = {:.2}\n",
+                if h { "hindered" } else { "not hindered" },
+                p.mean_iterations,
+                if h { "≥" } else { "<" },
+                first,
+                c.mean_iterations / p.mean_iterations
+            ));
         }
         s
     }
