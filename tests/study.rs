@@ -516,14 +516,20 @@ fn compare_rows_agree_with_their_runs_and_split_prrtc_iterations() {
         let (min, max) = solved
             .iter()
             .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
-        assert!(min <= lo && lo <= mean && mean <= hi && hi <= max, "{lo} {mean} {hi}");
+        assert!(
+            min <= lo && lo <= mean && mean <= hi && hi <= max,
+            "{lo} {mean} {hi}"
+        );
     }
     // hindered ⇔ pRRT ≥ 1.5 × pRRT-Connect's obstacle-free first tree
     let expect = c.planners[0].mean_iterations
-        >= prrtc::study::compare::HINDERED_FACTOR
-            * c.planners[1].mean_initial_iterations.unwrap();
+        >= prrtc::study::compare::HINDERED_FACTOR * c.planners[1].mean_initial_iterations.unwrap();
     assert_eq!(c.hindered, Some(expect));
-    assert!(c.table().contains(if expect { "hindered: " } else { "not hindered: " }));
+    assert!(c.table().contains(if expect {
+        "hindered: "
+    } else {
+        "not hindered: "
+    }));
     let prrt = &c.planners[0];
     assert_eq!(
         (prrt.mean_initial_iterations, prrt.hindered_rate),

@@ -45,18 +45,92 @@ pub struct LaneGuide {
     /// Narrowest width of the route's lanes [m].
     width: f64,
     lanes: Vec<GuideLane>,
-    /// Uniform grid over the route's segments: cell → segment indices ([`GRID_CELL`]).
-    grid: std::collections::HashMap<(i64, i64), Vec<u32>>,
+    /// Uniform grid over the route's segments ([`SegGrid`]).
+    grid: SegGrid,
+    /// Every lane segment as (lane, segment), and, for many of them, a grid over their
+    /// boxes grown by half the lane's width (indices into `lane_segs`).
+    lane_segs: Vec<(u32, u32)>,
+    lane_grid: Option<SegGrid>,
 }
 
-/// Side of the cells of the route's segment grid [m].
-const GRID_CELL: f64 = 4.0;
+/// Lane segments above which [`LaneGuide::wrong_way`] looks them up in a grid.
+const LANE_GRID_MIN: usize = 64;
 
-fn grid_cell(p: P) -> (i64, i64) {
-    (
-        (p.x / GRID_CELL).floor() as i64,
-        (p.y / GRID_CELL).floor() as i64,
-    )
+/// Side of the cells of the route's segment grid, at least [m].
+const GRID_CELL: f64 = 4.0;
+/// Most cells of the route's segment grid (coarser cells beyond).
+const GRID_MAX_CELLS: usize = 1 << 20;
+
+/// A dense uniform grid over the route's bounding box: per cell, the segments whose bounding
+/// box touches it.
+#[derive(Debug, Clone, PartialEq)]
+struct SegGrid {
+    lo: P,
+    cell: f64,
+    nx: i64,
+    ny: i64,
+    cells: Vec<Vec<u32>>,
+}
+
+impl SegGrid {
+    fn new(pts: &[P]) -> Self {
+        let boxes: Vec<(P, P)> = pts
+            .windows(2)
+            .map(|s| {
+                (
+                    P::new(s[0].x.min(s[1].x), s[0].y.min(s[1].y)),
+                    P::new(s[0].x.max(s[1].x), s[0].y.max(s[1].y)),
+                )
+            })
+            .collect();
+        Self::of_boxes(&boxes)
+    }
+
+    /// A grid whose cell lists hold the index of every box (lo, hi) that touches the cell.
+    fn of_boxes(boxes: &[(P, P)]) -> Self {
+        let (mut lo, mut hi) = boxes[0];
+        for (a, b) in boxes {
+            lo = P::new(lo.x.min(a.x), lo.y.min(a.y));
+            hi = P::new(hi.x.max(b.x), hi.y.max(b.y));
+        }
+        let (w, h) = (hi.x - lo.x, hi.y - lo.y);
+        let mut cell = GRID_CELL;
+        while ((w / cell).floor() + 1.0) * ((h / cell).floor() + 1.0) > GRID_MAX_CELLS as f64 {
+            cell *= 2.0;
+        }
+        let nx = (w / cell).floor() as i64 + 1;
+        let ny = (h / cell).floor() as i64 + 1;
+        let mut g = SegGrid {
+            lo,
+            cell,
+            nx,
+            ny,
+            cells: vec![Vec::new(); (nx * ny) as usize],
+        };
+        for (k, (blo, bhi)) in boxes.iter().enumerate() {
+            let (a, b) = (g.at(*blo), g.at(*bhi));
+            for cx in a.0..=b.0 {
+                for cy in a.1..=b.1 {
+                    g.cells[(cy * nx + cx) as usize].push(k as u32);
+                }
+            }
+        }
+        g
+    }
+
+    /// Whether `p` lies in the grid's box.
+    fn contains(&self, p: P) -> bool {
+        p.x >= self.lo.x
+            && p.y >= self.lo.y
+            && p.x <= self.lo.x + self.cell * self.nx as f64
+            && p.y <= self.lo.y + self.cell * self.ny as f64
+    }
+
+    /// The cell of `p`, clamped into the grid.
+    fn at(&self, p: P) -> (i64, i64) {
+        let c = |v: f64, n: i64| ((v / self.cell).floor().max(0.0) as i64).min(n - 1);
+        (c(p.x - self.lo.x, self.nx), c(p.y - self.lo.y, self.ny))
+    }
 }
 
 /// A point's projection onto the route.
@@ -91,27 +165,32 @@ impl LaneGuide {
             let l = cum.last().copied().unwrap_or(0.0) + (w[1] - w[0]).norm();
             cum.push(l);
         }
-        let mut grid: std::collections::HashMap<(i64, i64), Vec<u32>> = Default::default();
-        for (k, w) in pts.windows(2).enumerate() {
-            let (lo, hi) = (
-                grid_cell(P::new(w[0].x.min(w[1].x), w[0].y.min(w[1].y))),
-                grid_cell(P::new(w[0].x.max(w[1].x), w[0].y.max(w[1].y))),
-            );
-            if (hi.0 - lo.0 + 1) * (hi.1 - lo.1 + 1) > 1_000_000 {
-                return None;
-            }
-            for cx in lo.0..=hi.0 {
-                for cy in lo.1..=hi.1 {
-                    grid.entry((cx, cy)).or_default().push(k as u32);
-                }
+        let grid = SegGrid::new(&pts);
+        let mut lane_segs = Vec::new();
+        let mut boxes = Vec::new();
+        for (l, lane) in lanes.iter().enumerate() {
+            let h = if lane.width.is_finite() {
+                lane.width / 2.0
+            } else {
+                0.0
+            };
+            for (k, w) in lane.centre.windows(2).enumerate() {
+                lane_segs.push((l as u32, k as u32));
+                boxes.push((
+                    P::new(w[0].x.min(w[1].x) - h, w[0].y.min(w[1].y) - h),
+                    P::new(w[0].x.max(w[1].x) + h, w[0].y.max(w[1].y) + h),
+                ));
             }
         }
+        let lane_grid = (lane_segs.len() > LANE_GRID_MIN).then(|| SegGrid::of_boxes(&boxes));
         Some(LaneGuide {
             route: pts,
             cum,
             width,
             lanes,
             grid,
+            lane_segs,
+            lane_grid,
         })
     }
 
@@ -182,23 +261,8 @@ impl LaneGuide {
         if !(q.x.is_finite() && q.y.is_finite() && r.is_finite() && r >= 0.0) {
             return None;
         }
-        let (lo, hi) = (
-            grid_cell(P::new(q.x - r, q.y - r)),
-            grid_cell(P::new(q.x + r, q.y + r)),
-        );
-        let mut segs: Vec<u32> = Vec::new();
-        for cx in lo.0..=hi.0 {
-            for cy in lo.1..=hi.1 {
-                if let Some(v) = self.grid.get(&(cx, cy)) {
-                    segs.extend_from_slice(v);
-                }
-            }
-        }
-        segs.sort_unstable();
-        segs.dedup();
         let mut best: Option<(f64, Projection)> = None;
-        for k in segs {
-            let k = k as usize;
+        let mut visit = |k: usize| {
             let (s, offset) = self.on_segment(k, q);
             let h = self.seg_heading(k);
             let against = wrap_angle(heading - h).abs() > std::f64::consts::FRAC_PI_2;
@@ -213,8 +277,36 @@ impl LaneGuide {
                     },
                 ));
             }
+        };
+        match self.segments_near(q, r) {
+            Some(segs) => segs.into_iter().for_each(|k| visit(k as usize)),
+            None => (0..self.route.len() - 1).for_each(&mut visit),
         }
         best.map(|(_, p)| p).filter(|p| p.offset <= r)
+    }
+
+    /// The route segments in the grid cells the disc of radius `r` around `q` touches;
+    /// `None` when that is more cells than the route has segments (then every segment is
+    /// cheaper to visit), so a query costs at most O(segments).
+    fn segments_near(&self, q: P, r: f64) -> Option<Vec<u32>> {
+        let g = &self.grid;
+        let (lo, hi) = (
+            g.at(P::new(q.x - r, q.y - r)),
+            g.at(P::new(q.x + r, q.y + r)),
+        );
+        let cells = (hi.0 - lo.0 + 1).saturating_mul(hi.1 - lo.1 + 1);
+        if cells > self.route.len() as i64 {
+            return None;
+        }
+        let mut segs: Vec<u32> = Vec::new();
+        for cx in lo.0..=hi.0 {
+            for cy in lo.1..=hi.1 {
+                segs.extend_from_slice(&g.cells[(cy * g.nx + cx) as usize]);
+            }
+        }
+        segs.sort_unstable();
+        segs.dedup();
+        Some(segs)
     }
 
     /// The route point at arc length `s` (clamped to the route) [m].
@@ -233,19 +325,31 @@ impl LaneGuide {
     /// Whether `q` lies in a lane whose direction of travel there is more than 90° from
     /// `heading` (the oncoming lane of a car heading that way).
     pub fn wrong_way(&self, q: P, heading: f64) -> bool {
-        self.lanes.iter().any(|lane| {
-            lane.centre.windows(2).any(|w| {
-                let ab = w[1] - w[0];
-                let l2 = ab.norm_squared();
-                if l2 <= 0.0 {
+        let against = |&(l, k): &(u32, u32)| {
+            let lane = &self.lanes[l as usize];
+            let (a, b) = (lane.centre[k as usize], lane.centre[k as usize + 1]);
+            let ab = b - a;
+            let l2 = ab.norm_squared();
+            if l2 <= 0.0 {
+                return false;
+            }
+            let t = (q - a).dot(&ab) / l2;
+            (0.0..=1.0).contains(&t)
+                && (q - (a + ab * t)).norm() <= lane.width / 2.0
+                && wrap_angle(heading - ab.y.atan2(ab.x)).abs() > std::f64::consts::FRAC_PI_2
+        };
+        match &self.lane_grid {
+            None => self.lane_segs.iter().any(against),
+            Some(g) => {
+                if !(q.x.is_finite() && q.y.is_finite()) || !g.contains(q) {
                     return false;
                 }
-                let t = (q - w[0]).dot(&ab) / l2;
-                (0.0..=1.0).contains(&t)
-                    && (q - (w[0] + ab * t)).norm() <= lane.width / 2.0
-                    && wrap_angle(heading - ab.y.atan2(ab.x)).abs() > std::f64::consts::FRAC_PI_2
-            })
-        })
+                let (cx, cy) = g.at(q);
+                g.cells[(cy * g.nx + cx) as usize]
+                    .iter()
+                    .any(|&i| against(&self.lane_segs[i as usize]))
+            }
+        }
     }
 
     /// The lane prior's density at `c` relative to its peak, in [0, 1]: a Gaussian in the
@@ -255,21 +359,74 @@ impl LaneGuide {
         // beyond 6σ the ridge is below 1.6e-8 of its peak: segments farther away are skipped
         let reach = 6.0 * s;
         let mut d = f64::INFINITY;
-        for w in self.route.windows(2) {
-            let (a, b) = (w[0], w[1]);
+        let mut visit = |k: usize| {
+            let (a, b) = (self.route[k], self.route[k + 1]);
             if c.x < a.x.min(b.x) - reach
                 || c.x > a.x.max(b.x) + reach
                 || c.y < a.y.min(b.y) - reach
                 || c.y > a.y.max(b.y) + reach
             {
-                continue;
+                return;
             }
             d = d.min(crate::geometry::point_segment_distance(c, a, b));
+        };
+        // a long route is looked up in its grid (a map cell costs O(nearby segments))
+        match (self.route.len() > 64)
+            .then(|| self.segments_near(c, reach))
+            .flatten()
+        {
+            Some(segs) => segs.into_iter().for_each(|k| visit(k as usize)),
+            None => (0..self.route.len() - 1).for_each(&mut visit),
         }
         if d > reach {
             return 0.0;
         }
         (-(d * d) / (2.0 * s * s)).exp()
+    }
+
+    /// [`LaneGuide::prior`] at the centres of an `nx` × `ny` grid of `cw` × `ch` [m] cells
+    /// from `min` (row-major, `iy·nx + ix`), computed segment by segment over the cells
+    /// within 6σ of each, so the cost grows with the route's length, not the grid's size.
+    pub fn prior_grid(&self, min: P, cw: f64, ch: f64, nx: usize, ny: usize) -> Vec<f64> {
+        let s = self.sigma();
+        let reach = 6.0 * s;
+        let mut d2 = vec![f64::INFINITY; nx * ny];
+        if !(cw > 0.0 && ch > 0.0 && reach.is_finite()) || nx == 0 || ny == 0 {
+            return vec![0.0; nx * ny];
+        }
+        let col = |x: f64| ((x - min.x) / cw - 0.5).floor();
+        let row = |y: f64| ((y - min.y) / ch - 0.5).floor();
+        let clamp = |v: f64, n: usize| v.clamp(0.0, (n - 1) as f64) as usize;
+        for w in self.route.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let (x0, x1) = (a.x.min(b.x) - reach, a.x.max(b.x) + reach);
+            let (y0, y1) = (a.y.min(b.y) - reach, a.y.max(b.y) + reach);
+            let (c0, c1) = (col(x0), col(x1) + 1.0);
+            let (r0, r1) = (row(y0), row(y1) + 1.0);
+            if c1 < 0.0 || r1 < 0.0 || c0 > (nx - 1) as f64 || r0 > (ny - 1) as f64 {
+                continue;
+            }
+            for iy in clamp(r0, ny)..=clamp(r1, ny) {
+                for ix in clamp(c0, nx)..=clamp(c1, nx) {
+                    let c = P::new(
+                        min.x + (ix as f64 + 0.5) * cw,
+                        min.y + (iy as f64 + 0.5) * ch,
+                    );
+                    let d = crate::geometry::point_segment_distance(c, a, b);
+                    let k = iy * nx + ix;
+                    d2[k] = d2[k].min(d * d);
+                }
+            }
+        }
+        d2.into_iter()
+            .map(|v| {
+                if v > reach * reach {
+                    0.0
+                } else {
+                    (-v / (2.0 * s * s)).exp()
+                }
+            })
+            .collect()
     }
 
     /// Spread of the lane prior across the route, a quarter of the lane width [m].
@@ -349,5 +506,15 @@ mod tests {
         let goal = bias * std::f64::consts::TAU * sg * sg;
         assert!((ridge / goal - 1.0).abs() < 1e-12);
         assert!(LaneGuide::new(vec![P::new(0.0, 0.0)], 4.0, vec![]).is_none());
+        // the grid form agrees with the pointwise one
+        let (min, cw, ch, nx, ny) = (P::new(-10.0, -8.0), 0.7, 0.9, 180, 20);
+        let grid = g.prior_grid(min, cw, ch, nx, ny);
+        for (ix, iy) in [(0, 0), (20, 8), (100, 9), (179, 19), (50, 12)] {
+            let c = P::new(
+                min.x + (ix as f64 + 0.5) * cw,
+                min.y + (iy as f64 + 0.5) * ch,
+            );
+            assert!((grid[iy * nx + ix] - g.prior(c)).abs() < 1e-12, "{ix} {iy}");
+        }
     }
 }

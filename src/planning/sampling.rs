@@ -168,8 +168,9 @@ pub(crate) struct PpmCache {
     drivable: Vec<Option<bool>>,
     /// Per obstacle index, its signed distance at each drivable cell centre [m].
     dist: Vec<Vec<Option<f64>>>,
-    /// The lane prior's relative density at each cell centre ([`super::lanes`]).
-    prior: Vec<Option<f64>>,
+    /// The lane prior's relative density at each cell centre ([`super::lanes`]), computed
+    /// once per run for the run's grid.
+    prior: Option<Vec<f64>>,
 }
 
 /// Which cells of the probability-map grid lie on the road, computed by a planner's first plan
@@ -282,13 +283,14 @@ pub(crate) fn sampler(
     {
         let w = guide.prior_weight(params.bias, params.sigma_m);
         let factor = params.factor.clamp(ppm::MIN_FACTOR, 1.0);
+        let (nx, ny) = map.dims();
+        let (cw, ch) = map.cell_size();
+        let prior = cache
+            .prior
+            .get_or_insert_with(|| guide.prior_grid(params.min, cw, ch, nx, ny));
         let dist = &cache.dist;
-        let prior = &mut cache.prior;
-        map.add_prior(&mut |k, q| {
-            if prior.len() <= k {
-                prior.resize(k + 1, None);
-            }
-            let r = *prior[k].get_or_insert_with(|| guide.prior(*q));
+        map.add_prior(&mut |k, _| {
+            let r = prior.get(k).copied().unwrap_or(0.0);
             let near = considered.iter().any(|&i| {
                 dist.get(i)
                     .and_then(|col| col.get(k))

@@ -111,10 +111,20 @@ impl World {
         self.spec
             .lanes
             .iter()
-            .map(|l| Lane {
-                id: l.id.clone(),
-                centre: l.centre.iter().map(|&(x, y)| P::new(x, y)).collect(),
-                width: l.width,
+            .map(|l| {
+                // repeated points (a zero-length segment has no direction) are dropped
+                let mut centre: Vec<P> = Vec::with_capacity(l.centre.len());
+                for &(x, y) in &l.centre {
+                    let p = P::new(x, y);
+                    if centre.last().is_none_or(|q: &P| (p - q).norm() > 1e-6) {
+                        centre.push(p);
+                    }
+                }
+                Lane {
+                    id: l.id.clone(),
+                    centre,
+                    width: l.width,
+                }
             })
             .filter(|l| l.centre.len() >= 2)
             .collect()
@@ -143,11 +153,15 @@ impl World {
         let na = a.centre.len();
         let (end, start) = (a.centre[na - 1], b.centre[0]);
         let d = (start - end).norm();
+        let (ha, hb) = (seg_heading(&a.centre, na - 2), seg_heading(&b.centre, 0));
+        // no U-turns, also where one lane continues into the next
+        if wrap_angle(hb - ha).abs() > MAX_TURN {
+            return None;
+        }
         if d <= CONTINUE_GAP {
             return Some(vec![end, start]);
         }
-        let (ha, hb) = (seg_heading(&a.centre, na - 2), seg_heading(&b.centre, 0));
-        if d > JUNCTION_REACH || wrap_angle(hb - ha).abs() > MAX_TURN {
+        if d > JUNCTION_REACH {
             return None;
         }
         let n = ((d / 0.5).ceil() as usize).max(4);
@@ -170,49 +184,77 @@ impl World {
         let to = Self::lane_at(&lanes, P::new(d.x, d.y), d.heading)
             .or_else(|| Self::lane_at(&lanes, P::new(d.x, d.y), None))?;
         let n = lanes.len();
-        // edges and their connectors
-        let mut links: Vec<Vec<(usize, Vec<P>, f64)>> = vec![Vec::new(); n];
+        let start_p = P::new(s.x, s.y);
+        let dest_p = P::new(d.x, d.y);
+        // edges (lane, cost); the connectors are recomputed for the route's own edges only,
+        // so memory stays linear in the edges
+        let mut links: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
         for (i, a) in lanes.iter().enumerate() {
             for (j, b) in lanes.iter().enumerate() {
                 if i != j
                     && let Some(c) = self.link(a, b)
                 {
-                    let cost = polyline_length(&c) + polyline_length(&b.centre);
-                    links[i].push((j, c, cost));
+                    links[i].push((j, polyline_length(&c) + polyline_length(&b.centre)));
                 }
             }
         }
+        // a destination behind the start in the start's own lane is reached round a loop
+        // of lanes (or not at all), not by driving backwards
+        let along = |q: P, lane: usize| {
+            let c = &lanes[lane].centre;
+            let (k, p, _) = project(c, q);
+            polyline_length(&c[..=k]) + (p - c[k]).norm()
+        };
+        let cycle = from == to && along(dest_p, to) < along(start_p, from);
         let mut dist = vec![f64::INFINITY; n];
         let mut prev: Vec<Option<(usize, usize)>> = vec![None; n];
-        dist[from] = 0.0;
-        let mut heap = BinaryHeap::from([MinCost(0.0, from)]);
+        let mut heap = BinaryHeap::new();
+        if cycle {
+            for (e, &(j, w)) in links[from].iter().enumerate() {
+                if w < dist[j] {
+                    dist[j] = w;
+                    prev[j] = Some((from, e));
+                    heap.push(MinCost(w, j));
+                }
+            }
+        } else {
+            dist[from] = 0.0;
+            heap.push(MinCost(0.0, from));
+        }
         while let Some(MinCost(c, i)) = heap.pop() {
             if c > dist[i] || i == to {
                 continue;
             }
-            for (e, (j, _, w)) in links[i].iter().enumerate() {
-                if c + w < dist[*j] {
-                    dist[*j] = c + w;
-                    prev[*j] = Some((i, e));
-                    heap.push(MinCost(c + w, *j));
+            for (e, &(j, w)) in links[i].iter().enumerate() {
+                if c + w < dist[j] {
+                    dist[j] = c + w;
+                    prev[j] = Some((i, e));
+                    heap.push(MinCost(c + w, j));
                 }
             }
         }
-        if !dist[to].is_finite() {
+        if !dist[to].is_finite() && !(from == to && !cycle) {
             return None;
         }
+        // chain[i] = (lane, the edge of `links[lane]` that leaves it for chain[i + 1])
         let mut chain = vec![(to, None)];
         let mut k = to;
-        while let Some((p, e)) = prev[k] {
+        for _ in 0..=n {
+            if k == from && (chain.len() > 1 || !cycle) {
+                break;
+            }
+            let Some((p, e)) = prev[k] else {
+                break;
+            };
             chain.push((p, Some(e)));
             k = p;
         }
+        if chain.last().map(|c| c.0) != Some(from) {
+            return None;
+        }
         chain.reverse();
-        // chain[i] = (lane, edge from the previous lane into it)
         let mut path = Vec::new();
-        let start_p = P::new(s.x, s.y);
-        let dest_p = P::new(d.x, d.y);
-        for (idx, &(lane, _)) in chain.iter().enumerate() {
+        for (idx, &(lane, edge)) in chain.iter().enumerate() {
             let c = &lanes[lane].centre;
             let (k0, p0) = if idx == 0 {
                 let (k, p, _) = project(c, start_p);
@@ -234,8 +276,10 @@ impl World {
             if let Some(p) = p1 {
                 path.push(p);
             }
-            if !last && let (_, Some(e)) = chain[idx + 1] {
-                let conn = &links[lane][e].1;
+            if !last
+                && let Some(e) = edge
+                && let Some(conn) = self.link(&lanes[lane], &lanes[links[lane][e].0])
+            {
                 path.extend(conn[1..conn.len().saturating_sub(1)].iter().copied());
             }
         }

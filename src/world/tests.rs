@@ -237,3 +237,74 @@ fn routes_follow_the_lane_graph() {
     w.spec.start.heading = std::f64::consts::PI; // facing against the lane
     assert!(w.route().is_none());
 }
+
+/// Regressions of a hostile test of the route (2026-12-16).
+#[test]
+fn route_edges_connectors_repeated_points_and_u_turns() {
+    let world = |lanes: &str, start: &str, dest: &str| {
+        World::from_ron_str(&format!(
+            "(bounds: (min: (0, -10), max: (100, 10)), \
+             roads: [Rect(min: (0, -10), max: (100, 10))], lanes: [{lanes}], \
+             ego: (length: 4.5, width: 1.8, wheelbase: 2.7), start: {start}, destination: {dest})"
+        ))
+        .unwrap()
+    };
+    // a lane with several successors: the edge leaving each lane is its own (this panicked
+    // with an index out of bounds when a later lane had fewer edges)
+    let w = world(
+        r#"(id: "a", centre: [(0, 0), (20, 0)], width: 3.5),
+           (id: "b", centre: [(20, 0), (60, 0)], width: 3.5),
+           (id: "spur1", centre: [(60, 0), (70, 2)], width: 3.5),
+           (id: "spur2", centre: [(60, 0), (70, -2)], width: 3.5),
+           (id: "c", centre: [(60, 0), (100, 0)], width: 3.5)"#,
+        "(x: 5, y: 0, heading: 0)",
+        "(x: 90, y: 0)",
+    );
+    let r = w.route().unwrap();
+    assert_eq!(r.lanes, vec!["a", "b", "c"]);
+    assert!((r.length() - 85.0).abs() < 1e-6, "{}", r.length());
+    // the junction connector is the Hermite curve of the turn, not a chord: the left turn of
+    // one_lane_left_turn bends through the junction
+    let w = World::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/one_lane_left_turn.ron"
+    ))
+    .unwrap();
+    let r = w.route().unwrap();
+    let chord = (P::new(-10.0, 2.5) - P::new(2.5, -10.0)).norm();
+    let inside: Vec<&P> = r.path.iter().filter(|p| p.x > -10.0 && p.y < 2.5).collect();
+    assert!(inside.len() > 5, "the connector has its points");
+    let bulge = inside
+        .iter()
+        .map(|p| {
+            crate::geometry::point_segment_distance(**p, P::new(2.5, -10.0), P::new(-10.0, 2.5))
+        })
+        .fold(0.0, f64::max);
+    assert!(
+        bulge > 1.0,
+        "the connector bulges {bulge} m from the {chord} m chord"
+    );
+    // a repeated end point keeps the route
+    let w = world(
+        r#"(id: "a", centre: [(0, 0), (40, 0), (40, 0)], width: 3.5),
+           (id: "b", centre: [(40, 0), (100, 0)], width: 3.5)"#,
+        "(x: 5, y: 0, heading: 0)",
+        "(x: 90, y: 0)",
+    );
+    assert_eq!(w.route().unwrap().lanes, vec!["a", "b"]);
+    // no U-turn where two opposite lanes meet end to start
+    let w = world(
+        r#"(id: "eb", centre: [(0, -2), (100, -2)], width: 3.5),
+           (id: "wb", centre: [(100, -2.3), (0, -2.3)], width: 3.5)"#,
+        "(x: 5, y: -2, heading: 0)",
+        "(x: 50, y: -2.3, heading: 3.14159)",
+    );
+    assert!(w.route().is_none(), "{:?}", w.route().map(|r| r.lanes));
+    // a destination behind the start in the start's lane: no route backwards
+    let w = world(
+        r#"(id: "eb", centre: [(0, 0), (100, 0)], width: 3.5)"#,
+        "(x: 50, y: 0, heading: 0)",
+        "(x: 10, y: 0)",
+    );
+    assert!(w.route().is_none(), "{:?}", w.route().map(|r| r.length()));
+}

@@ -5,6 +5,9 @@ use super::schema::*;
 use crate::geometry::{self, P};
 
 /// A semantic problem before it is located in the source.
+/// Most lanes a world may have (the route's lane graph compares every pair).
+pub const MAX_LANES: usize = 1000;
+
 #[derive(Debug, Clone)]
 pub(crate) struct Problem {
     pub path: Vec<Seg>,
@@ -173,6 +176,14 @@ pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
     });
     // lanes
     c.field("lanes", |c| {
+        // the route compares every pair of lanes: bounded so that loading stays fast
+        if w.lanes.len() > MAX_LANES {
+            c.fail(format!(
+                "{} lanes, at most {MAX_LANES} allowed",
+                w.lanes.len()
+            ));
+            return;
+        }
         let mut seen: Vec<&str> = Vec::new();
         for (i, l) in w.lanes.iter().enumerate() {
             c.at(Seg::Index(i), |c| {
@@ -206,7 +217,7 @@ pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
                         .count();
                     if ok && distinct == 0 {
                         c.fail(format!(
-                            "needs at least 2 distinct points, got {}",
+                            "needs at least 2 distinct points, got {} point(s), all at one place",
                             l.centre.len()
                         ));
                     }
