@@ -341,7 +341,7 @@ impl LaneGuide {
         match &self.lane_grid {
             None => self.lane_segs.iter().any(against),
             Some(g) => {
-                if !(q.x.is_finite() && q.y.is_finite()) || !g.contains(q) {
+                if !(q.x.is_finite() && q.y.is_finite() && g.contains(q)) {
                     return false;
                 }
                 let (cx, cy) = g.at(q);

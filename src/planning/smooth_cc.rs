@@ -7,8 +7,7 @@
 //!    needs no more steering change than one tree motion, collision-checked with the safety
 //!    margin — replaces the nodes in between, provided it is shorter and (in a world with
 //!    lanes) drives no more metres against a lane's direction than the part it replaces
-//!    and, at every point, strays no farther (by more than 0.1 m) from the route's centre
-//!    line than the replaced part does at the same fraction of its length.
+//!    and strays no farther (by more than 0.1 m) from the route's centre line.
 //!    This removes the tree's detours and wiggles (the S-bends of a random tree).
 //! 2. **Continuous curvature.** The shortcut path is resampled every [`KNOT`] metres and
 //!    those points are the control points of a uniform cubic B-spline, clamped at both
@@ -117,19 +116,18 @@ fn wrong_way_m(problem: &Problem, states: &[State]) -> f64 {
     m
 }
 
-/// Whether `new` strays farther from the route's centre line than `old` (the part it would
-/// replace) at the same fraction of their lengths, by more than [`OFFSET_SLACK`] (every
-/// fifth state); never without a route.
-fn strays(problem: &Problem, new: &[State], old: &[State]) -> bool {
+/// Largest distance of `states` (every fifth) from the route's centre line [m]; 0 without
+/// a route.
+fn max_offset(problem: &Problem, states: &[State]) -> f64 {
     let Some(g) = problem.lane_guide() else {
-        return false;
+        return 0.0;
     };
-    let off = |s: &State| g.project(P::new(s.x, s.y), s.heading).offset;
-    let (n, m) = (new.len().max(2) - 1, old.len().max(2) - 1);
-    (0..new.len()).step_by(5).any(|k| {
-        let j = ((k as f64 / n as f64) * m as f64).round() as usize;
-        off(&new[k]) > off(&old[j.min(old.len() - 1)]) + OFFSET_SLACK
-    })
+    states
+        .iter()
+        .step_by(5)
+        .chain(states.last())
+        .map(|s| g.project(P::new(s.x, s.y), s.heading).offset)
+        .fold(0.0, f64::max)
 }
 
 fn length(states: &[State]) -> f64 {
@@ -206,7 +204,7 @@ pub fn shortcut(
             new.extend_from_slice(&jn.dense);
             if length(&new) >= old_len - 1e-6
                 || wrong_way_m(problem, &new) > wrong_way_m(problem, old) + WRONG_WAY_SLACK
-                || strays(problem, &new, old)
+                || max_offset(problem, &new) > max_offset(problem, old) + OFFSET_SLACK
             {
                 continue;
             }

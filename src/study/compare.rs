@@ -161,7 +161,7 @@ impl Comparison {
     fn classify(&self) -> Option<bool> {
         let prrt = self.row("prrt")?;
         let first = self.row("prrtc")?.mean_initial_iterations?;
-        (prrt.success_rate > 0.0).then(|| prrt.mean_iterations >= HINDERED_FACTOR * first)
+        (prrt.success_rate > 0.0).then_some(prrt.mean_iterations >= HINDERED_FACTOR * first)
     }
 
     /// A plain-text table.

@@ -233,7 +233,7 @@ impl World {
                 }
             }
         }
-        if !dist[to].is_finite() && !(from == to && !cycle) {
+        if !dist[to].is_finite() && (from != to || cycle) {
             return None;
         }
         // chain[i] = (lane, the edge of `links[lane]` that leaves it for chain[i + 1])

@@ -381,18 +381,9 @@ impl Ctx<'_> {
         };
         let join_r = join::reach(&run.steering);
         // on a route, the seeded parts end where the swerve around the hindering obstacle
-        // must begin: the length of an S-bend of two join-radius arcs that shifts the car by
-        // one lane width w, 2ρ·sin θ with 1 − cos θ = w / (2ρ) (2ρ when a lane is wider), so
-        // the trees leave the lane early enough to swerve smoothly
-        let rho = join::join_radius(&problem.vehicle, &run.steering);
-        let swerve = problem.lane_guide().map_or(2.0 * rho, |g| {
-            let c = 1.0 - g.width() / (2.0 * rho);
-            if c > -1.0 {
-                2.0 * rho * (1.0 - c * c).max(0.0).sqrt()
-            } else {
-                2.0 * rho
-            }
-        });
+        // must begin: two join radii away from it (an S-bend of two such arcs shifts the car
+        // by up to 2ρ), so the trees leave the lane early enough to swerve smoothly
+        let swerve = 2.0 * join::join_radius(&problem.vehicle, &run.steering);
         let hit_shape = cons.last().map(|&i| &problem.obstacles[i].shape);
         let keep = |s: &State| {
             problem.lane_guide().is_none()
