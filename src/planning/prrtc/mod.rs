@@ -49,7 +49,7 @@
 //! - Recursion depth is bounded (8) and every tree shares the plan's iteration budget; each
 //!   sub-tree gets at most `subtree_iterations`.
 //! - When the intermediate-goal search fails — every goal of a hindering obstacle failed, or
-//!   the search used half of the iteration budget — the plan falls back to pRRT from the
+//!   the search used a tenth of the iteration budget — the plan falls back to pRRT from the
 //!   start with every detected obstacle considered, on the remaining budget (the paper does
 //!   not say what happens then; without it the planner would give up while a path exists).
 //! - Candidate goals that fall inside an obstacle's inflated region or off the road are
@@ -115,9 +115,11 @@ impl Prrtc {
 
 /// Deepest recursion on broken parts.
 const MAX_DEPTH: usize = 8;
-/// Share of the iteration budget the intermediate-goal search may use; the rest is kept
-/// for the all-obstacles fallback.
-const SEARCH_SHARE: f64 = 0.5;
+/// Share of the iteration budget the intermediate-goal search may use (the obstacle-free
+/// first tree included); the rest is kept for the all-obstacles fallback. 0.1 (600 of the
+/// default 6000): a search that fails, fails slowly, and the fallback costs about what pRRT
+/// does — measured on the paper-method benchmark against 0.25 and 0.5 (docs/results.md).
+const SEARCH_SHARE: f64 = 0.1;
 
 /// At most this many intermediate goals are tried per hindering obstacle.
 const MAX_CANDIDATES: usize = 16;
