@@ -6,7 +6,6 @@ mod progress;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::Context;
 use clap::{Parser, Subcommand};
 use prrtc::planning::{self, PlanStatus};
 use prrtc::planning::{PlannerSpec, Registry};
@@ -14,10 +13,15 @@ use prrtc::study::manifest::{self, DisturbancePreset, StudyError};
 use prrtc::study::sweep;
 use prrtc::world::World;
 
+/// The exit codes, listed in every `--help`.
+const EXIT_CODES: &str = "Exit codes: 0 success; 1 a plan, episode or expectation failed; \
+2 bad input (arguments or world files); 3 an output could not be written.";
+
 #[derive(Parser)]
 #[command(
     version,
-    about = "Online motion planning simulator: pRRT-Connect with intermediate goals, Stanley + MPC, rapier2d"
+    about = "Online motion planning simulator: pRRT-Connect with intermediate goals, Stanley + MPC, rapier2d",
+    after_help = EXIT_CODES
 )]
 struct Cli {
     #[command(subcommand)]
@@ -27,12 +31,14 @@ struct Cli {
 #[derive(Subcommand)]
 enum Cmd {
     /// Load and validate world files; one line per world.
+    #[command(after_help = EXIT_CODES)]
     Check {
         /// World files (RON), or directories whose `*.ron` files are checked.
         #[arg(required = true)]
         worlds: Vec<PathBuf>,
     },
     /// Draw a world (roads, curbs, obstacles with outline points, start, destination).
+    #[command(after_help = EXIT_CODES)]
     Render {
         /// World file.
         world: PathBuf,
@@ -41,6 +47,7 @@ enum Cmd {
         output: PathBuf,
     },
     /// Plan once in the world as sensed from the start and draw the plan.
+    #[command(after_help = EXIT_CODES)]
     Plan {
         /// World file.
         world: PathBuf,
@@ -61,6 +68,7 @@ enum Cmd {
         json: bool,
     },
     /// Run a closed-loop episode: plan, track with Stanley + MPC, simulate with rapier.
+    #[command(after_help = EXIT_CODES)]
     Run {
         /// World file.
         world: PathBuf,
@@ -85,6 +93,7 @@ enum Cmd {
         check: bool,
     },
     /// Regenerate the paper-style figures (Figs. 4-7) deterministically from the shipped worlds.
+    #[command(after_help = EXIT_CODES)]
     Figures {
         /// Output directory.
         #[arg(long, default_value = "docs/figures")]
@@ -94,6 +103,7 @@ enum Cmd {
         worlds: PathBuf,
     },
     /// Compare planners over seeds 0..N-1 (the paper's iteration table).
+    #[command(after_help = EXIT_CODES)]
     Compare {
         /// World file.
         world: PathBuf,
@@ -122,6 +132,7 @@ enum Cmd {
         jobs: usize,
     },
     /// Studies over many worlds, radii and seeds.
+    #[command(after_help = EXIT_CODES)]
     Study {
         #[command(subcommand)]
         cmd: StudyCmd,
@@ -132,6 +143,7 @@ enum Cmd {
 enum StudyCmd {
     /// Closed-loop episodes for every world x radius x seed: episodes.csv, summary.csv,
     /// safety_radius.svg/.png and a table; resumable and shardable.
+    #[command(after_help = EXIT_CODES)]
     SafetyRadius {
         /// World files (RON).
         #[arg(required = true)]
@@ -162,6 +174,7 @@ enum StudyCmd {
         quiet: bool,
     },
     /// Merge study directories (shards) into one.
+    #[command(after_help = EXIT_CODES)]
     Merge {
         /// Study directories.
         #[arg(required = true)]
@@ -183,6 +196,24 @@ impl std::fmt::Display for BadInput {
 }
 
 impl std::error::Error for BadInput {}
+
+/// Refuses an output name that does not end in `.svg` (the pictures are SVG; a `.png` name
+/// would get SVG bytes).
+fn svg_name(output: &Path) -> anyhow::Result<()> {
+    let ok = output
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
+    if ok {
+        Ok(())
+    } else {
+        Err(BadInput(format!(
+            "{}: pictures are written as SVG; name the output *.svg (convert with e.g. resvg)",
+            output.display()
+        ))
+        .into())
+    }
+}
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -245,7 +276,13 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
-            if e.downcast_ref::<BadInput>().is_some()
+            // an output that could not be written: exit code 3
+            let output = e
+                .chain()
+                .any(|c| c.downcast_ref::<prrtc::io::atomic::OutputError>().is_some());
+            if output {
+                ExitCode::from(3)
+            } else if e.downcast_ref::<BadInput>().is_some()
                 || e.downcast_ref::<prrtc::world::WorldError>().is_some()
             {
                 ExitCode::from(2)
@@ -317,10 +354,10 @@ fn safety_radius(world: &World, r: Option<f64>) -> anyhow::Result<f64> {
 }
 
 fn render(world: &Path, output: &Path) -> anyhow::Result<ExitCode> {
+    svg_name(output)?;
     let w = load(world)?;
     let scene = prrtc::render::Scene::new(&w);
-    prrtc::io::atomic::write_atomic(output, scene.to_svg().as_bytes())
-        .with_context(|| format!("writing {}", output.display()))?;
+    prrtc::io::atomic::write_atomic(output, scene.to_svg().as_bytes())?;
     println!("wrote {}", output.display());
     Ok(ExitCode::SUCCESS)
 }
@@ -333,6 +370,9 @@ fn plan(
     output: Option<&Path>,
     json: bool,
 ) -> anyhow::Result<ExitCode> {
+    if let Some(out) = output {
+        svg_name(out)?;
+    }
     let w = load(world)?;
     let kind = planner_spec(planner)?;
     let mut problem = w.problem_at_start();
@@ -346,8 +386,7 @@ fn plan(
             sol.status.name()
         );
         let scene = prrtc::render::plan::plan_scene(&w, &sol, &title);
-        prrtc::io::atomic::write_atomic(out, scene.to_svg().as_bytes())
-            .with_context(|| format!("writing {}", out.display()))?;
+        prrtc::io::atomic::write_atomic(out, scene.to_svg().as_bytes())?;
     }
     let length = sol.path_length();
     if json {
@@ -577,8 +616,28 @@ fn run(
         prrtc::io::replay::write_replay(dir, &w, &res)?;
     }
     let s = &res.summary;
+    let checks = check.then(|| episode::check_expectations(&w, s));
     if json {
-        println!("{}", serde_json::to_string_pretty(s)?);
+        // one JSON document: the summary, and with --check the expectations and their verdict
+        let mut doc = serde_json::to_value(s)?;
+        if let (Some(results), Some(obj)) = (&checks, doc.as_object_mut()) {
+            let list: Vec<serde_json::Value> = results
+                .iter()
+                .map(|e| {
+                    serde_json::json!({
+                        "expectation": e.expectation,
+                        "pass": e.pass,
+                        "measured": e.measured,
+                    })
+                })
+                .collect();
+            obj.insert("expectations".into(), serde_json::Value::Array(list));
+            obj.insert(
+                "check_passed".into(),
+                serde_json::Value::Bool(results.iter().all(|e| e.pass)),
+            );
+        }
+        println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
         println!(
             "{} {} seed {} r_s {:.2} m: {} in {:.1} s — {} replans, {} iterations, cross-track max {:.2} m rms {:.2} m, min clearance {:.2} m, {} incidents{}",
@@ -607,22 +666,23 @@ fn run(
         }
     }
     let mut ok = s.outcome == Outcome::Reached && s.collisions.is_empty();
-    if check {
-        let results = episode::check_expectations(&w, s);
-        if results.is_empty() {
+    if let Some(results) = &checks {
+        if results.is_empty() && !json {
             println!(
                 "check: {} has no expect section; nothing to check",
                 world.display()
             );
         }
         ok = true;
-        for e in &results {
-            println!(
-                "{}  {:<40} measured {}",
-                if e.pass { "PASS" } else { "FAIL" },
-                e.expectation,
-                e.measured
-            );
+        for e in results {
+            if !json {
+                println!(
+                    "{}  {:<40} measured {}",
+                    if e.pass { "PASS" } else { "FAIL" },
+                    e.expectation,
+                    e.measured
+                );
+            }
             ok &= e.pass;
         }
     }

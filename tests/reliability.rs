@@ -387,3 +387,45 @@ fn an_unreadable_world_is_reported_once() {
     assert_eq!(err.matches("nothere.ron").count(), 1, "{err}");
     assert_eq!(err.matches("os error 2").count(), 1, "{err}");
 }
+
+/// Exit codes: an output that cannot be written is 3 (not 1, the "no path" code) with the OS
+/// reason once; a picture name that is not `.svg` is bad input (2) and nothing is written;
+/// `run --check --json` prints one JSON document with the expectations in it.
+#[test]
+fn output_failures_svg_names_and_check_json() {
+    let bin = env!("CARGO_BIN_EXE_prrtc");
+    let world = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
+    let out = std::process::Command::new(bin)
+        .args(["plan", world, "-o", "/nonexistent/dir/x.svg"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.matches("os error 2").count(), 1, "{err}");
+    let dir = std::env::temp_dir().join(format!("prrtc-svgname-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("x.png");
+    let out = std::process::Command::new(bin)
+        .args(["render", world, "-o"])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!png.exists(), "nothing written under a .png name");
+    std::fs::remove_dir_all(&dir).unwrap();
+    let out = std::process::Command::new(bin)
+        .args(["run", world, "--check", "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON document");
+    assert_eq!(doc["check_passed"], serde_json::Value::Bool(true));
+    let list = doc["expectations"].as_array().unwrap();
+    assert!(!list.is_empty() && list.iter().all(|e| e["pass"] == true));
+    assert_eq!(doc["outcome"], "reached");
+    let help = std::process::Command::new(bin)
+        .args(["run", "--help"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&help.stdout).contains("3 an output could not be written"));
+}

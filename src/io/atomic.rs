@@ -9,13 +9,14 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// Why outputs could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
-    /// I/O on a named file.
-    #[error("{path}: {source}")]
+    /// I/O on a named file (the OS's reason is in the message, not also a source, so it
+    /// is printed once).
+    #[error("{path}: {cause}")]
     Io {
         /// The file.
         path: PathBuf,
         /// Cause.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// JSON encoding.
     #[error("encoding JSON: {0}")]
@@ -25,9 +26,9 @@ pub enum OutputError {
 impl OutputError {
     /// The error of an I/O operation on `path`.
     pub fn io(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
-        move |source| OutputError::Io {
+        move |cause| OutputError::Io {
             path: path.to_path_buf(),
-            source,
+            cause,
         }
     }
 }
