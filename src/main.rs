@@ -302,7 +302,7 @@ fn check(args: &[PathBuf]) -> ExitCode {
                 Ok(v) => paths.extend(v),
                 Err(e) => {
                     ok = false;
-                    println!("error  {}: cannot list: {e}", a.display());
+                    eprintln!("error  {}: cannot list: {e}", a.display());
                 }
             }
         } else {
@@ -319,7 +319,7 @@ fn check(args: &[PathBuf]) -> ExitCode {
             ),
             Err(e) => {
                 ok = false;
-                println!("error  {e}");
+                eprintln!("error  {e}");
             }
         }
     }

@@ -428,4 +428,23 @@ fn output_failures_svg_names_and_check_json() {
         .output()
         .unwrap();
     assert!(String::from_utf8_lossy(&help.stdout).contains("3 an output could not be written"));
+    // `check`: errors on stderr, the per-file ok lines on stdout
+    let bad = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/bad_worlds/bad_expected_outcome.ron"
+    );
+    let out = std::process::Command::new(bin)
+        .args(["check", bad, world])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
+    assert!(
+        stdout.contains("ok  ") && !stdout.contains("error"),
+        "{stdout}"
+    );
+    assert!(stderr.contains("bad_expected_outcome.ron:7:23"), "{stderr}");
 }
