@@ -227,31 +227,36 @@ impl LaneGuide {
         (self.cum[k] + t * l2.sqrt(), (q - (a + ab * t)).norm())
     }
 
-    /// The projection of `q`, heading `heading`, onto the route: the nearest point whose
-    /// route heading is within 90° of `heading` (the nearest point at all when none is).
-    pub fn project(&self, q: P, heading: f64) -> Projection {
+    /// The best projection of `q` (heading `heading`) onto the route segments `segs`: the
+    /// nearest whose heading is within 90° of `heading`, else the nearest at all.
+    fn best_of(&self, q: P, heading: f64, segs: impl Iterator<Item = usize>) -> Option<Projection> {
         let mut best: Option<(f64, Projection)> = None;
-        for k in 0..self.route.len() - 1 {
+        for k in segs {
             let (s, offset) = self.on_segment(k, q);
             let h = self.seg_heading(k);
             let against = wrap_angle(heading - h).abs() > std::f64::consts::FRAC_PI_2;
             let key = offset + if against { 1e6 } else { 0.0 };
             if best.is_none_or(|(b, _)| key < b) {
-                best = Some((
-                    key,
-                    Projection {
-                        s,
-                        offset,
-                        heading: h,
-                    },
-                ));
+                let p = Projection {
+                    s,
+                    offset,
+                    heading: h,
+                };
+                best = Some((key, p));
             }
         }
-        best.map(|(_, p)| p).unwrap_or(Projection {
-            s: 0.0,
-            offset: f64::INFINITY,
-            heading: 0.0,
-        })
+        best.map(|(_, p)| p)
+    }
+
+    /// The projection of `q`, heading `heading`, onto the route: the nearest point whose
+    /// route heading is within 90° of `heading` (the nearest point at all when none is).
+    pub fn project(&self, q: P, heading: f64) -> Projection {
+        self.best_of(q, heading, 0..self.route.len() - 1)
+            .unwrap_or(Projection {
+                s: 0.0,
+                offset: f64::INFINITY,
+                heading: 0.0,
+            })
     }
 
     /// [`LaneGuide::project`] over the route segments within about `r` [m] of `q` only
@@ -261,28 +266,11 @@ impl LaneGuide {
         if !(q.x.is_finite() && q.y.is_finite() && r.is_finite() && r >= 0.0) {
             return None;
         }
-        let mut best: Option<(f64, Projection)> = None;
-        let mut visit = |k: usize| {
-            let (s, offset) = self.on_segment(k, q);
-            let h = self.seg_heading(k);
-            let against = wrap_angle(heading - h).abs() > std::f64::consts::FRAC_PI_2;
-            let key = offset + if against { 1e6 } else { 0.0 };
-            if best.is_none_or(|(b, _)| key < b) {
-                best = Some((
-                    key,
-                    Projection {
-                        s,
-                        offset,
-                        heading: h,
-                    },
-                ));
-            }
+        let best = match self.segments_near(q, r) {
+            Some(segs) => self.best_of(q, heading, segs.into_iter().map(|k| k as usize)),
+            None => self.best_of(q, heading, 0..self.route.len() - 1),
         };
-        match self.segments_near(q, r) {
-            Some(segs) => segs.into_iter().for_each(|k| visit(k as usize)),
-            None => (0..self.route.len() - 1).for_each(&mut visit),
-        }
-        best.map(|(_, p)| p).filter(|p| p.offset <= r)
+        best.filter(|p| p.offset <= r)
     }
 
     /// The route segments in the grid cells the disc of radius `r` around `q` touches;
