@@ -198,9 +198,9 @@ impl ReferencePath {
         idx.saturating_sub(1).min(n - 2)
     }
 
-    /// Position, heading [rad] and signed curvature [1/m] at arclength `s` [m], linearly
-    /// interpolated; `s` is clamped to [0, length] (NaN reads as 0).
-    pub fn sample(&self, s: f64) -> (P, f64, f64) {
+    /// The segment and the fraction along it of arclength `s` [m], clamped to [0, length]
+    /// (NaN reads as 0): what every interpolated per-point value is read at.
+    fn locate(&self, s: f64) -> (usize, f64) {
         let s = if s.is_nan() {
             0.0
         } else {
@@ -208,7 +208,13 @@ impl ReferencePath {
         };
         let i = self.segment_at(s);
         let ds = self.s[i + 1] - self.s[i];
-        let t = ((s - self.s[i]) / ds).clamp(0.0, 1.0);
+        (i, ((s - self.s[i]) / ds).clamp(0.0, 1.0))
+    }
+
+    /// Position, heading [rad] and signed curvature [1/m] at arclength `s` [m], linearly
+    /// interpolated; `s` is clamped to [0, length] (NaN reads as 0).
+    pub fn sample(&self, s: f64) -> (P, f64, f64) {
+        let (i, t) = self.locate(s);
         let p = self.pts[i] + (self.pts[i + 1] - self.pts[i]) * t;
         let h = lerp_angle(self.heading[i], self.heading[i + 1], t);
         let k = self.kappa[i] + t * (self.kappa[i + 1] - self.kappa[i]);
@@ -231,14 +237,7 @@ impl ReferencePath {
         let Some(c) = self.clearance.as_ref() else {
             return f64::INFINITY;
         };
-        let s = if s.is_nan() {
-            0.0
-        } else {
-            s.clamp(0.0, self.length())
-        };
-        let i = self.segment_at(s);
-        let ds = self.s[i + 1] - self.s[i];
-        let t = ((s - self.s[i]) / ds).clamp(0.0, 1.0);
+        let (i, t) = self.locate(s);
         let (a, b) = (c[i], c[i + 1]);
         if !(a.is_finite() && b.is_finite()) {
             return a.min(b);

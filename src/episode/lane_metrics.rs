@@ -13,7 +13,6 @@
 //! - `mean_speed_mps`: distance driven / simulated time.
 
 use crate::geometry::P;
-use crate::vehicle::wrap_angle;
 use crate::world::World;
 use crate::world::lanes::Lane;
 
@@ -51,20 +50,9 @@ pub struct LaneMetrics {
 /// Whether `q` is inside `lane` with a direction of travel there more than 90° from
 /// `heading`.
 fn against(lane: &Lane, q: P, heading: f64) -> bool {
-    lane.centre.windows(2).any(|w| {
-        let ab = w[1] - w[0];
-        let l2 = ab.norm_squared();
-        if l2 <= 0.0 {
-            return false;
-        }
-        let t = (q - w[0]).dot(&ab) / l2;
-        if !(0.0..=1.0).contains(&t) {
-            return false;
-        }
-        let d = (q - (w[0] + ab * t)).norm();
-        d <= lane.width / 2.0
-            && wrap_angle(heading - ab.y.atan2(ab.x)).abs() > std::f64::consts::FRAC_PI_2
-    })
+    lane.centre
+        .windows(2)
+        .any(|w| crate::planning::lanes::against_segment(w[0], w[1], lane.width, q, heading))
 }
 
 impl LaneMetrics {

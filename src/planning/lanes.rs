@@ -316,15 +316,7 @@ impl LaneGuide {
         let against = |&(l, k): &(u32, u32)| {
             let lane = &self.lanes[l as usize];
             let (a, b) = (lane.centre[k as usize], lane.centre[k as usize + 1]);
-            let ab = b - a;
-            let l2 = ab.norm_squared();
-            if l2 <= 0.0 {
-                return false;
-            }
-            let t = (q - a).dot(&ab) / l2;
-            (0.0..=1.0).contains(&t)
-                && (q - (a + ab * t)).norm() <= lane.width / 2.0
-                && wrap_angle(heading - ab.y.atan2(ab.x)).abs() > std::f64::consts::FRAC_PI_2
+            against_segment(a, b, lane.width, q, heading)
         };
         match &self.lane_grid {
             None => self.lane_segs.iter().any(against),
@@ -341,31 +333,13 @@ impl LaneGuide {
     }
 
     /// The lane prior's density at `c` relative to its peak, in [0, 1]: a Gaussian in the
-    /// distance to the route with σ = [`LaneGuide::sigma`].
+    /// distance to the route with σ = [`LaneGuide::sigma`], 0 beyond 6σ. The maps use
+    /// [`LaneGuide::prior_grid`], which computes the same over a whole grid at once.
     pub fn prior(&self, c: P) -> f64 {
         let s = self.sigma();
         // beyond 6σ the ridge is below 1.6e-8 of its peak: segments farther away are skipped
         let reach = 6.0 * s;
-        let mut d = f64::INFINITY;
-        let mut visit = |k: usize| {
-            let (a, b) = (self.route[k], self.route[k + 1]);
-            if c.x < a.x.min(b.x) - reach
-                || c.x > a.x.max(b.x) + reach
-                || c.y < a.y.min(b.y) - reach
-                || c.y > a.y.max(b.y) + reach
-            {
-                return;
-            }
-            d = d.min(crate::geometry::point_segment_distance(c, a, b));
-        };
-        // a long route is looked up in its grid (a map cell costs O(nearby segments))
-        match (self.route.len() > 64)
-            .then(|| self.segments_near(c, reach))
-            .flatten()
-        {
-            Some(segs) => segs.into_iter().for_each(|k| visit(k as usize)),
-            None => (0..self.route.len() - 1).for_each(&mut visit),
-        }
+        let d = crate::geometry::point_polyline_distance(c, &self.route);
         if d > reach {
             return 0.0;
         }
@@ -432,6 +406,21 @@ impl LaneGuide {
         let two_pi = std::f64::consts::TAU;
         bias * two_pi * sigma_goal * sigma_goal / (l * two_pi.sqrt() * self.sigma())
     }
+}
+
+/// Whether `q` lies within half of `width` [m] of the lane segment `a`→`b` (projecting onto
+/// it) while `heading` is more than 90° from the segment's direction: driving against that
+/// lane. The one definition of "wrong way" for planning and for the driving metrics.
+pub fn against_segment(a: P, b: P, width: f64, q: P, heading: f64) -> bool {
+    let ab = b - a;
+    let l2 = ab.norm_squared();
+    if l2 <= 0.0 {
+        return false;
+    }
+    let t = (q - a).dot(&ab) / l2;
+    (0.0..=1.0).contains(&t)
+        && (q - (a + ab * t)).norm() <= width / 2.0
+        && wrap_angle(heading - ab.y.atan2(ab.x)).abs() > std::f64::consts::FRAC_PI_2
 }
 
 /// Whether a node at `q` with `heading` is back on the route: within a quarter lane width

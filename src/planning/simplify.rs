@@ -148,7 +148,7 @@ fn assemble_spliced(
 
 /// For each raw node, the index of the dense state at it: the first exact match, else the
 /// nearest, searching forward from the previous node's index (so the map is monotone).
-fn node_dense_index(pts: &[P], dense: &[State]) -> Vec<usize> {
+pub(crate) fn node_dense_index(pts: &[P], dense: &[State]) -> Vec<usize> {
     let mut map = Vec::with_capacity(pts.len());
     let mut j = 0;
     for p in pts {

@@ -32,7 +32,9 @@
 
 use super::join;
 use super::problem::Problem;
-use super::simplify::{PathSimplifier, SMOOTH_SPACING, piece_valid, push_distinct, smooth_spliced};
+use super::simplify::{
+    PathSimplifier, SMOOTH_SPACING, node_dense_index, piece_valid, push_distinct, smooth_spliced,
+};
 use super::solution::{PlanStatus, Solution};
 use super::tree::Steering;
 use super::validity::Checker;
@@ -137,27 +139,6 @@ fn length(states: &[State]) -> f64 {
         .sum()
 }
 
-/// For each raw node, the index of the dense state at it (monotone).
-fn dense_index(raw: &[State], dense: &[State]) -> Vec<usize> {
-    let mut map = Vec::with_capacity(raw.len());
-    let mut j = 0;
-    for r in raw {
-        let mut best = (f64::INFINITY, j);
-        for (i, s) in dense.iter().enumerate().skip(j) {
-            let d = (s.x - r.x).hypot(s.y - r.y);
-            if d < best.0 {
-                best = (d, i);
-            }
-            if d < 1e-9 || i > best.1 + 400 {
-                break;
-            }
-        }
-        map.push(best.1);
-        j = best.1;
-    }
-    map
-}
-
 /// The raw path with shortcuts (see the module docs): (nodes, dense states).
 pub fn shortcut(
     problem: &Problem,
@@ -170,7 +151,8 @@ pub fn shortcut(
     if n < 3 || dense.len() < 2 {
         return (raw.to_vec(), dense.to_vec());
     }
-    let map = dense_index(raw, dense);
+    let pts: Vec<P> = raw.iter().map(|s| P::new(s.x, s.y)).collect();
+    let map = node_dense_index(&pts, dense);
     let mut nodes = vec![raw[0]];
     let mut out = vec![dense[0]];
     let mut i = 0;
