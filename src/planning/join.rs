@@ -125,53 +125,149 @@ fn shortest(a: &State, b: &State, rho: f64) -> Option<(Curve, f64, f64)> {
 /// The join from `a` to `b` (both driving forward, `a` first), or `None` when no short,
 /// valid one exists. States carry the tree speed.
 pub fn join(a: &State, b: &State, checker: &Checker, steering: &Steering) -> Option<Join> {
-    let rho = join_radius(checker.vehicle(), steering);
-    let d = (b.x - a.x).hypot(b.y - a.y);
-    if !(d.is_finite() && rho.is_finite()) {
-        return None;
-    }
-    if d < 1e-9 {
-        // the same position: only the same heading joins
-        return (wrap_angle(a.heading - b.heading).abs() < 1e-6).then(|| Join {
+    match JoinCurve::new(a, b, checker, steering)? {
+        None => Some(Join {
             dense: Vec::new(),
             nodes: Vec::new(),
-        });
+        }),
+        Some(c) => {
+            // each state made when it is asked for: a rejected join costs only the states
+            // asked before its first invalid one
+            let mut dense = vec![c.end; c.n];
+            let all = coarse_first_all(c.n, |k| {
+                let s = c.dense_state(k + 1);
+                dense[k] = s;
+                checker.valid(&s)
+            });
+            all.then(|| Join {
+                dense,
+                nodes: c.nodes(),
+            })
+        }
     }
-    let (path, len, _) = shortest(a, b, rho)?;
-    // sub-steps as if the whole curve turned at 1/rho: the turning is concentrated on
-    // the arcs, so spreading `turn` over the whole length would step too far on them
-    let n = checker.substeps(len, len / rho);
-    let spacing = (steering.speed * steering.dt).max(1e-3);
-    let per_node = ((len / spacing).ceil() as usize).max(1);
-    let mut dense = Vec::with_capacity(n);
-    let mut nodes = Vec::with_capacity(per_node);
-    let at = |t: f64| {
-        let (x, y, heading) = path.sample(t);
+}
+
+/// [`join`]'s curve without the collision checks: `Some` exactly when [`join`] is, had every
+/// state along it been valid, with the same states. Check its `dense` states (in order) with
+/// [`Checker::valid`] to get [`join`]'s verdict; callers with cheaper tests of the curve run
+/// those first.
+pub fn join_unchecked(
+    a: &State,
+    b: &State,
+    checker: &Checker,
+    steering: &Steering,
+) -> Option<Join> {
+    match JoinCurve::new(a, b, checker, steering)? {
+        None => Some(Join {
+            dense: Vec::new(),
+            nodes: Vec::new(),
+        }),
+        Some(c) => Some(Join {
+            dense: (1..=c.n).map(|k| c.dense_state(k)).collect(),
+            nodes: c.nodes(),
+        }),
+    }
+}
+
+/// Whether `ok(k)` holds for every index k of 0..n, asked coarse to fine: the last index
+/// first, then every 2^m-th, then the ones halfway between, and so on, each once. The
+/// verdict is that of asking them in order (for a pure `ok`); a curve through an obstacle
+/// is rejected after a few checks wherever the obstacle lies along it, instead of after
+/// every state before it.
+pub fn coarse_first_all(n: usize, mut ok: impl FnMut(usize) -> bool) -> bool {
+    if n == 0 {
+        return true;
+    }
+    if !ok(n - 1) {
+        return false;
+    }
+    // level `step`: the 1-based positions that are odd multiples of `step` (the even ones
+    // were asked at the coarser levels), below n (the last was asked first)
+    let mut step = (n - 1).next_power_of_two().max(1);
+    while step >= 1 {
+        let mut k = step;
+        while k < n {
+            if !ok(k - 1) {
+                return false;
+            }
+            k += 2 * step;
+        }
+        step /= 2;
+    }
+    true
+}
+
+/// A join's curve and how it is sampled ([`join`], [`join_unchecked`]).
+struct JoinCurve {
+    path: Curve,
+    len: f64,
+    /// Dense states (the end included).
+    n: usize,
+    /// Nodes (the end included).
+    per_node: usize,
+    /// The end state at the tree speed.
+    end: State,
+    speed: f64,
+}
+
+impl JoinCurve {
+    /// The curve from `a` to `b`; `Some(None)` for the same position and heading (an empty
+    /// join), `None` when there is no short join.
+    fn new(a: &State, b: &State, checker: &Checker, steering: &Steering) -> Option<Option<Self>> {
+        let rho = join_radius(checker.vehicle(), steering);
+        let d = (b.x - a.x).hypot(b.y - a.y);
+        if !(d.is_finite() && rho.is_finite()) {
+            return None;
+        }
+        if d < 1e-9 {
+            // the same position: only the same heading joins
+            return (wrap_angle(a.heading - b.heading).abs() < 1e-6).then_some(None);
+        }
+        let (path, len, _) = shortest(a, b, rho)?;
+        // sub-steps as if the whole curve turned at 1/rho: the turning is concentrated on
+        // the arcs, so spreading `turn` over the whole length would step too far on them
+        let n = checker.substeps(len, len / rho);
+        let spacing = (steering.speed * steering.dt).max(1e-3);
+        let per_node = ((len / spacing).ceil() as usize).max(1);
+        let mut end = *b;
+        end.speed = steering.speed;
+        Some(Some(Self {
+            path,
+            len,
+            n,
+            per_node,
+            end,
+            speed: steering.speed,
+        }))
+    }
+
+    fn at(&self, t: f64) -> State {
+        let (x, y, heading) = self.path.sample(t);
         State {
             x,
             y,
             heading,
-            speed: steering.speed,
+            speed: self.speed,
         }
-    };
-    for k in 1..n {
-        let s = at(len * k as f64 / n as f64);
-        if !checker.valid(&s) {
-            return None;
+    }
+
+    /// Dense state `k` of 1..=n (the end for k = n).
+    fn dense_state(&self, k: usize) -> State {
+        if k == self.n {
+            self.end
+        } else {
+            self.at(self.len * k as f64 / self.n as f64)
         }
-        dense.push(s);
     }
-    let mut end = *b;
-    end.speed = steering.speed;
-    if !checker.valid(&end) {
-        return None;
+
+    fn nodes(&self) -> Vec<State> {
+        let mut nodes = Vec::with_capacity(self.per_node);
+        for k in 1..self.per_node {
+            nodes.push(self.at(self.len * k as f64 / self.per_node as f64));
+        }
+        nodes.push(self.end);
+        nodes
     }
-    dense.push(end);
-    for k in 1..per_node {
-        nodes.push(at(len * k as f64 / per_node as f64));
-    }
-    nodes.push(end);
-    Some(Join { dense, nodes })
 }
 
 /// A [`join`] from `a` to `b`, else the straight segment from `a` to `b` when its bearing is
@@ -306,5 +402,34 @@ mod tests {
                 .iter()
                 .all(|q| q.y.abs() < 1e-9 && q.heading.abs() < 1e-9)
         );
+    }
+
+    #[test]
+    fn coarse_first_asks_every_index_once_and_agrees_with_the_plain_scan() {
+        for n in 0..300 {
+            let mut seen = vec![0u32; n];
+            assert!(coarse_first_all(n, |k| {
+                seen[k] += 1;
+                true
+            }));
+            assert!(seen.iter().all(|&c| c == 1), "n = {n}: {seen:?}");
+            // the last index first, then the coarsest level
+            let mut order = Vec::new();
+            coarse_first_all(n, |k| {
+                order.push(k);
+                true
+            });
+            if n > 0 {
+                assert_eq!(order[0], n - 1);
+            }
+            for bad in 0..n {
+                let mut asked = 0;
+                assert!(!coarse_first_all(n, |k| {
+                    asked += 1;
+                    k != bad
+                }));
+                assert!(asked <= n);
+            }
+        }
     }
 }

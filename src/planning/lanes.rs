@@ -42,6 +42,9 @@ pub struct LaneGuide {
     route: Vec<P>,
     /// Arc length at every route vertex [m].
     cum: Vec<f64>,
+    /// Per route segment: its vector, squared length, length [m] and heading [rad],
+    /// computed once (the same expressions the queries used to evaluate per call).
+    segs: Vec<RouteSeg>,
     /// Narrowest width of the route's lanes [m].
     width: f64,
     lanes: Vec<GuideLane>,
@@ -51,6 +54,38 @@ pub struct LaneGuide {
     /// boxes grown by half the lane's width (indices into `lane_segs`).
     lane_segs: Vec<(u32, u32)>,
     lane_grid: Option<SegGrid>,
+    /// Per lane segment, its box grown by half the lane's width and a rounding slack
+    /// ([`box_slack`]): a point outside it is not in that lane segment.
+    lane_boxes: Vec<(P, P)>,
+    /// Per route segment, its bounding box (for [`LaneGuide::best_of`]'s lower bounds).
+    seg_boxes: Vec<(P, P)>,
+}
+
+/// A slack that covers the rounding of a point–segment distance near coordinates of
+/// magnitude `mag` [m]: far more than f64 rounding (≈ 1e-16 relative), far less than any
+/// lane geometry.
+fn box_slack(mag: f64) -> f64 {
+    1e-6 + 1e-9 * mag
+}
+
+/// Distance from `q` to the box (lo, hi), squared [m²]; 0 inside.
+fn box_dist2(q: P, (lo, hi): (P, P)) -> f64 {
+    let dx = (lo.x - q.x).max(q.x - hi.x).max(0.0);
+    let dy = (lo.y - q.y).max(q.y - hi.y).max(0.0);
+    dx * dx + dy * dy
+}
+
+/// One route segment's constants ([`LaneGuide::on_segment`], [`LaneGuide::best_of`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RouteSeg {
+    /// `route[k + 1] − route[k]` [m].
+    ab: nalgebra::Vector2<f64>,
+    /// |ab|² [m²].
+    l2: f64,
+    /// |ab| as `l2.sqrt()` [m].
+    len: f64,
+    /// atan2 of ab [rad].
+    heading: f64,
 }
 
 /// Lane segments above which [`LaneGuide::wrong_way`] looks them up in a grid.
@@ -167,6 +202,19 @@ impl LaneGuide {
             let l = cum.last().copied().unwrap_or(0.0) + (w[1] - w[0]).norm();
             cum.push(l);
         }
+        let segs = pts
+            .windows(2)
+            .map(|w| {
+                let ab = w[1] - w[0];
+                let l2 = ab.norm_squared();
+                RouteSeg {
+                    ab,
+                    l2,
+                    len: l2.sqrt(),
+                    heading: ab.y.atan2(ab.x),
+                }
+            })
+            .collect();
         let grid = SegGrid::new(&pts);
         let mut lane_segs = Vec::new();
         let mut boxes = Vec::new();
@@ -185,14 +233,33 @@ impl LaneGuide {
             }
         }
         let lane_grid = (lane_segs.len() > LANE_GRID_MIN).then(|| SegGrid::of_boxes(&boxes));
+        let lane_boxes = boxes
+            .iter()
+            .map(|&(lo, hi)| {
+                let e = box_slack(lo.x.abs().max(lo.y.abs()).max(hi.x.abs()).max(hi.y.abs()));
+                (P::new(lo.x - e, lo.y - e), P::new(hi.x + e, hi.y + e))
+            })
+            .collect();
+        let seg_boxes = pts
+            .windows(2)
+            .map(|w| {
+                (
+                    P::new(w[0].x.min(w[1].x), w[0].y.min(w[1].y)),
+                    P::new(w[0].x.max(w[1].x), w[0].y.max(w[1].y)),
+                )
+            })
+            .collect();
         Some(LaneGuide {
             route: pts,
             cum,
+            segs,
             width,
             lanes,
             grid,
             lane_segs,
             lane_grid,
+            lane_boxes,
+            seg_boxes,
         })
     }
 
@@ -212,38 +279,59 @@ impl LaneGuide {
     }
 
     fn seg_heading(&self, k: usize) -> f64 {
-        let d = self.route[k + 1] - self.route[k];
-        d.y.atan2(d.x)
+        self.segs[k].heading
     }
 
     /// The projection of `q` onto segment `k`: (s, offset).
     fn on_segment(&self, k: usize, q: P) -> (f64, f64) {
-        let (a, b) = (self.route[k], self.route[k + 1]);
-        let ab = b - a;
-        let l2 = ab.norm_squared();
+        let a = self.route[k];
+        let RouteSeg { ab, l2, len, .. } = self.segs[k];
         let t = if l2 > 0.0 {
             ((q - a).dot(&ab) / l2).clamp(0.0, 1.0)
         } else {
             0.0
         };
-        (self.cum[k] + t * l2.sqrt(), (q - (a + ab * t)).norm())
+        (self.cum[k] + t * len, (q - (a + ab * t)).norm())
+    }
+
+    /// Segment `k`'s projection of `q` and its ranking key: the offset, plus 10⁶ when the
+    /// segment's heading is more than 90° from `heading`.
+    fn keyed(&self, k: usize, q: P, heading: f64) -> (f64, Projection) {
+        let (s, offset) = self.on_segment(k, q);
+        let h = self.seg_heading(k);
+        let against = wrap_angle(heading - h).abs() > std::f64::consts::FRAC_PI_2;
+        let key = offset + if against { 1e6 } else { 0.0 };
+        let p = Projection {
+            s,
+            offset,
+            heading: h,
+        };
+        (key, p)
     }
 
     /// The best projection of `q` (heading `heading`) onto the route segments `segs`: the
-    /// nearest whose heading is within 90° of `heading`, else the nearest at all.
-    fn best_of(&self, q: P, heading: f64, segs: impl Iterator<Item = usize>) -> Option<Projection> {
+    /// nearest whose heading is within 90° of `heading`, else the nearest at all; among
+    /// equal keys the first in `segs`.
+    ///
+    /// `bound` is a key some segment of `segs` attains (∞ for none known): a segment whose
+    /// bounding box is farther from `q` than that (plus a rounding slack) cannot rank
+    /// first, so it is skipped without its projection; the answer is the same.
+    fn best_of(
+        &self,
+        q: P,
+        heading: f64,
+        segs: impl Iterator<Item = usize>,
+        bound: f64,
+    ) -> Option<Projection> {
+        let slack = box_slack(q.x.abs().max(q.y.abs()));
         let mut best: Option<(f64, Projection)> = None;
         for k in segs {
-            let (s, offset) = self.on_segment(k, q);
-            let h = self.seg_heading(k);
-            let against = wrap_angle(heading - h).abs() > std::f64::consts::FRAC_PI_2;
-            let key = offset + if against { 1e6 } else { 0.0 };
+            let b = best.map_or(bound, |(b, _)| b.min(bound));
+            if b.is_finite() && box_dist2(q, self.seg_boxes[k]) > (b + slack) * (b + slack) {
+                continue;
+            }
+            let (key, p) = self.keyed(k, q, heading);
             if best.is_none_or(|(b, _)| key < b) {
-                let p = Projection {
-                    s,
-                    offset,
-                    heading: h,
-                };
                 best = Some((key, p));
             }
         }
@@ -253,12 +341,32 @@ impl LaneGuide {
     /// The projection of `q`, heading `heading`, onto the route: the nearest point whose
     /// route heading is within 90° of `heading` (the nearest point at all when none is).
     pub fn project(&self, q: P, heading: f64) -> Projection {
-        self.best_of(q, heading, 0..self.route.len() - 1)
-            .unwrap_or(Projection {
-                s: 0.0,
-                offset: f64::INFINITY,
-                heading: 0.0,
-            })
+        // a key some segment attains, from the segments of q's grid cell (q clamped into
+        // the grid), bounds the search over all of them
+        let mut bound = f64::INFINITY;
+        if q.x.is_finite() && q.y.is_finite() {
+            let g = &self.grid;
+            let (cx, cy) = g.at(q);
+            for &k in &g.cells[(cy * g.nx + cx) as usize] {
+                bound = bound.min(self.keyed(k as usize, q, heading).0);
+            }
+        }
+        // only segments whose boxes come within that key of q can rank first: those in the
+        // grid cells the disc of that radius touches, visited in index order
+        let near = if bound.is_finite() {
+            self.segments_near(q, bound + box_slack(q.x.abs().max(q.y.abs())))
+        } else {
+            None
+        };
+        match near {
+            Some(segs) => self.best_of(q, heading, segs.into_iter().map(|k| k as usize), bound),
+            None => self.best_of(q, heading, 0..self.route.len() - 1, bound),
+        }
+        .unwrap_or(Projection {
+            s: 0.0,
+            offset: f64::INFINITY,
+            heading: 0.0,
+        })
     }
 
     /// [`LaneGuide::project`] over the route segments within about `r` [m] of `q` only
@@ -269,8 +377,13 @@ impl LaneGuide {
             return None;
         }
         let best = match self.segments_near(q, r) {
-            Some(segs) => self.best_of(q, heading, segs.into_iter().map(|k| k as usize)),
-            None => self.best_of(q, heading, 0..self.route.len() - 1),
+            Some(segs) => self.best_of(
+                q,
+                heading,
+                segs.into_iter().map(|k| k as usize),
+                f64::INFINITY,
+            ),
+            None => self.best_of(q, heading, 0..self.route.len() - 1, f64::INFINITY),
         };
         best.filter(|p| p.offset <= r)
     }
@@ -321,7 +434,14 @@ impl LaneGuide {
             against_segment(a, b, lane.width, q, heading)
         };
         match &self.lane_grid {
-            None => self.lane_segs.iter().any(against),
+            // a box test first: the exact test holds only inside the segment's grown box
+            None => self
+                .lane_segs
+                .iter()
+                .zip(&self.lane_boxes)
+                .any(|(ls, &(lo, hi))| {
+                    q.x >= lo.x && q.x <= hi.x && q.y >= lo.y && q.y <= hi.y && against(ls)
+                }),
             Some(g) => {
                 if !(q.x.is_finite() && q.y.is_finite() && g.contains(q)) {
                     return false;
@@ -494,6 +614,88 @@ mod tests {
                 min.y + (iy as f64 + 0.5) * ch,
             );
             assert!((grid[iy * nx + ix] - g.prior(c)).abs() < 1e-12, "{ix} {iy}");
+        }
+    }
+
+    /// The projection and the wrong-way test as first written (every segment, its heading
+    /// from atan2 per query): the pruned and precomputed versions must give the same bits.
+    fn project_reference(g: &LaneGuide, q: P, heading: f64) -> Projection {
+        let mut best: Option<(f64, Projection)> = None;
+        for k in 0..g.route.len() - 1 {
+            let (a, b) = (g.route[k], g.route[k + 1]);
+            let ab = b - a;
+            let l2 = ab.norm_squared();
+            let t = if l2 > 0.0 {
+                ((q - a).dot(&ab) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let (s, offset) = (g.cum[k] + t * l2.sqrt(), (q - (a + ab * t)).norm());
+            let h = ab.y.atan2(ab.x);
+            let against = wrap_angle(heading - h).abs() > std::f64::consts::FRAC_PI_2;
+            let key = offset + if against { 1e6 } else { 0.0 };
+            if best.is_none_or(|(b, _)| key < b) {
+                best = Some((
+                    key,
+                    Projection {
+                        s,
+                        offset,
+                        heading: h,
+                    },
+                ));
+            }
+        }
+        best.map(|(_, p)| p).expect("a segment")
+    }
+
+    #[test]
+    fn pruned_projection_and_wrong_way_match_the_plain_scan_bit_for_bit() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(17);
+        for case in 0..40 {
+            // a wandering route of short segments (some repeated directions, some zero
+            // turns), with an oncoming lane beside it
+            let n = 2 + case * 7;
+            let mut route = vec![P::new(rng.random_range(-50.0..50.0), 0.0)];
+            let mut h: f64 = rng.random_range(-3.0..3.0);
+            for _ in 1..n {
+                h += rng.random_range(-0.6..0.6);
+                let l = rng.random_range(0.2..6.0);
+                let p = *route.last().unwrap();
+                route.push(P::new(p.x + l * h.cos(), p.y + l * h.sin()));
+            }
+            let back: Vec<P> = route.iter().rev().map(|p| P::new(p.x, p.y + 3.5)).collect();
+            let lanes = vec![
+                GuideLane {
+                    centre: route.clone(),
+                    width: 3.5,
+                },
+                GuideLane {
+                    centre: back,
+                    width: 3.5,
+                },
+            ];
+            let g = LaneGuide::new(route.clone(), 3.5, lanes.clone()).unwrap();
+            for _ in 0..300 {
+                let p = route[rng.random_range(0..route.len())];
+                let q = P::new(
+                    p.x + rng.random_range(-12.0..12.0),
+                    p.y + rng.random_range(-12.0..12.0),
+                );
+                let hq = rng.random_range(-7.0..7.0);
+                let (a, b) = (g.project(q, hq), project_reference(&g, q, hq));
+                assert_eq!(
+                    (a.s.to_bits(), a.offset.to_bits(), a.heading.to_bits()),
+                    (b.s.to_bits(), b.offset.to_bits(), b.heading.to_bits()),
+                    "case {case} q {q:?} heading {hq}"
+                );
+                let plain = lanes.iter().any(|l| {
+                    l.centre
+                        .windows(2)
+                        .any(|w| against_segment(w[0], w[1], l.width, q, hq))
+                });
+                assert_eq!(g.wrong_way(q, hq), plain, "case {case} q {q:?}");
+            }
         }
     }
 }
