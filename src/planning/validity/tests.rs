@@ -119,3 +119,64 @@ fn a_considering_view_agrees_with_a_checker_built_for_the_subset() {
     // the subsets mattered: some states are valid only because an obstacle was left out
     assert!(differ_from_all > 50, "{differ_from_all}");
 }
+
+/// The clearance asks parry only for the entries whose boxes could hold the minimum; it
+/// must be bit for bit the minimum of parry's distance over every considered obstacle,
+/// over every shipped world (worlds/ and worlds/roads/) near every obstacle.
+#[test]
+fn pruned_clearance_is_the_minimum_over_every_obstacle_bit_for_bit() {
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(23);
+    let mut compared = 0usize;
+    for dir in ["/worlds", "/worlds/roads"] {
+        let dir = format!("{}{dir}", env!("CARGO_MANIFEST_DIR"));
+        for path in crate::world::world_files(&dir).unwrap() {
+            let world = crate::world::World::load(&path).unwrap();
+            let problem = world.problem_at_start();
+            let checker = Checker::all(&problem);
+            let pts: Vec<P> = problem
+                .obstacles
+                .iter()
+                .flat_map(|o| o.outline.iter().copied())
+                .collect();
+            for p in pts.iter().flat_map(|p| [p, p, p]) {
+                let s = State {
+                    x: p.x + rng.random_range(-6.0..6.0),
+                    y: p.y + rng.random_range(-6.0..6.0),
+                    heading: rng.random_range(-3.2..3.2),
+                    speed: 0.0,
+                };
+                let (cx, cy) = checker.vehicle.footprint_centre(s.x, s.y, s.heading);
+                let pose = Pose::new(
+                    Vector::new(
+                        (cx - checker.origin.x) as f32,
+                        (cy - checker.origin.y) as f32,
+                    ),
+                    s.heading as f32,
+                );
+                let plain = checker
+                    .entries
+                    .iter()
+                    .filter(|e| matches!(e.hit, Hit::Obstacle(_)))
+                    .map(|e| {
+                        query::distance(
+                            &pose,
+                            checker.footprint.as_ref(),
+                            &e.pose,
+                            e.shape.as_ref(),
+                        )
+                        .map(|d| d.distance as f64)
+                        .unwrap_or(0.0)
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                assert_eq!(
+                    checker.clearance(&s).to_bits(),
+                    plain.to_bits(),
+                    "{}",
+                    world.name
+                );
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared > 500, "{compared}");
+}
