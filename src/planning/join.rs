@@ -16,7 +16,7 @@ use dubins_paths::PathType;
 use dubins_paths::f64::{DubinsPath, PosRot};
 
 use super::tree::Steering;
-use super::validity::Checker;
+use super::validity::{Checker, SeqCheck};
 use crate::vehicle::{State, VehicleParams, wrap_angle};
 
 /// Longest accepted join, as a multiple of the straight distance between its ends.
@@ -131,15 +131,18 @@ pub fn join(a: &State, b: &State, checker: &Checker, steering: &Steering) -> Opt
             nodes: Vec::new(),
         }),
         Some(c) => {
-            // each state made when it is asked for: a rejected join costs only the states
-            // asked before its first invalid one
-            let mut dense = vec![c.end; c.n];
-            let all = coarse_first_all(c.n, |k| {
-                let s = c.dense_state(k + 1);
-                dense[k] = s;
-                checker.valid(&s)
-            });
-            all.then(|| Join {
+            // checked in order as they are made, with certificates: a join stops at its
+            // first invalid state
+            let mut seq = SeqCheck::new(checker);
+            let mut dense = Vec::with_capacity(c.n);
+            for k in 1..=c.n {
+                let s = c.dense_state(k);
+                if !seq.valid(&s) {
+                    return None;
+                }
+                dense.push(s);
+            }
+            Some(Join {
                 dense,
                 nodes: c.nodes(),
             })
@@ -147,57 +150,7 @@ pub fn join(a: &State, b: &State, checker: &Checker, steering: &Steering) -> Opt
     }
 }
 
-/// [`join`]'s curve without the collision checks: `Some` exactly when [`join`] is, had every
-/// state along it been valid, with the same states. Check its `dense` states (in order) with
-/// [`Checker::valid`] to get [`join`]'s verdict; callers with cheaper tests of the curve run
-/// those first.
-pub fn join_unchecked(
-    a: &State,
-    b: &State,
-    checker: &Checker,
-    steering: &Steering,
-) -> Option<Join> {
-    match JoinCurve::new(a, b, checker, steering)? {
-        None => Some(Join {
-            dense: Vec::new(),
-            nodes: Vec::new(),
-        }),
-        Some(c) => Some(Join {
-            dense: (1..=c.n).map(|k| c.dense_state(k)).collect(),
-            nodes: c.nodes(),
-        }),
-    }
-}
-
-/// Whether `ok(k)` holds for every index k of 0..n, asked coarse to fine: the last index
-/// first, then every 2^m-th, then the ones halfway between, and so on, each once. The
-/// verdict is that of asking them in order (for a pure `ok`); a curve through an obstacle
-/// is rejected after a few checks wherever the obstacle lies along it, instead of after
-/// every state before it.
-pub fn coarse_first_all(n: usize, mut ok: impl FnMut(usize) -> bool) -> bool {
-    if n == 0 {
-        return true;
-    }
-    if !ok(n - 1) {
-        return false;
-    }
-    // level `step`: the 1-based positions that are odd multiples of `step` (the even ones
-    // were asked at the coarser levels), below n (the last was asked first)
-    let mut step = (n - 1).next_power_of_two().max(1);
-    while step >= 1 {
-        let mut k = step;
-        while k < n {
-            if !ok(k - 1) {
-                return false;
-            }
-            k += 2 * step;
-        }
-        step /= 2;
-    }
-    true
-}
-
-/// A join's curve and how it is sampled ([`join`], [`join_unchecked`]).
+/// A join's curve and how it is sampled ([`join`]).
 struct JoinCurve {
     path: Curve,
     len: f64,
@@ -282,7 +235,8 @@ pub fn join_or_straight(
         return Some(j);
     }
     let dense = checker.join_states(a, b);
-    if !Checker::join_is_forward(a, b) || !dense.iter().all(|s| checker.valid(s)) {
+    let mut seq = SeqCheck::new(checker);
+    if !Checker::join_is_forward(a, b) || !dense.iter().all(|s| seq.valid(s)) {
         return None;
     }
     let mut end = *b;
@@ -402,34 +356,5 @@ mod tests {
                 .iter()
                 .all(|q| q.y.abs() < 1e-9 && q.heading.abs() < 1e-9)
         );
-    }
-
-    #[test]
-    fn coarse_first_asks_every_index_once_and_agrees_with_the_plain_scan() {
-        for n in 0..300 {
-            let mut seen = vec![0u32; n];
-            assert!(coarse_first_all(n, |k| {
-                seen[k] += 1;
-                true
-            }));
-            assert!(seen.iter().all(|&c| c == 1), "n = {n}: {seen:?}");
-            // the last index first, then the coarsest level
-            let mut order = Vec::new();
-            coarse_first_all(n, |k| {
-                order.push(k);
-                true
-            });
-            if n > 0 {
-                assert_eq!(order[0], n - 1);
-            }
-            for bad in 0..n {
-                let mut asked = 0;
-                assert!(!coarse_first_all(n, |k| {
-                    asked += 1;
-                    k != bad
-                }));
-                assert!(asked <= n);
-            }
-        }
     }
 }

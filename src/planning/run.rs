@@ -11,7 +11,7 @@ use super::sampling::{self, DrivableCache, Explorer, PlanRng, PpmCache, SampleSo
 use super::solution::{PlanStatus, Solution, Stats, TreeRecord};
 use super::termination::Termination;
 use super::tree::{self, Extend, Steering, Tree};
-use super::validity::Checker;
+use super::validity::{Checker, SeqCheck};
 use crate::geometry::P;
 use crate::vehicle::State;
 
@@ -265,7 +265,8 @@ impl<'a> Run<'a> {
     /// solved. Smoothing is the pipeline's next stage ([`super::simplify`]).
     pub fn finish(self, raw: Vec<State>, dense: Vec<State>, checker: &Checker) -> Solution {
         // Last line of defence: every planner assembles its dense path from checked pieces.
-        if !dense.iter().all(|s| checker.valid(s)) {
+        let mut seq = SeqCheck::new(checker);
+        if !dense.iter().all(|s| seq.valid(s)) {
             return self.fail(PlanStatus::NoPath);
         }
         let stats = self.stats();

@@ -6,7 +6,7 @@ use super::bezier;
 use super::problem::Problem;
 use super::solution::{PlanStatus, Solution};
 use super::tree::Steering;
-use super::validity::Checker;
+use super::validity::{Checker, SeqCheck};
 use crate::geometry::P;
 use crate::path::ReferencePath;
 use crate::vehicle::State;
@@ -103,9 +103,10 @@ pub fn smooth_spliced(
         if round == 0 {
             piece_fallbacks = fb;
         }
+        let mut seq = SeqCheck::new(checker);
         let bad: Vec<P> = polyline_states(&points, speed, checker)
             .into_iter()
-            .filter(|s| !checker.valid(s))
+            .filter(|s| !seq.valid(s))
             .map(|s| P::new(s.x, s.y))
             .collect();
         if bad.is_empty() {
@@ -213,9 +214,10 @@ pub fn push_distinct(out: &mut Vec<P>, p: P) {
 /// Whether a polyline of positions is valid for the footprint, heading along the polyline,
 /// checked at the checker's resolution (rotation at the vertices included).
 pub fn piece_valid(piece: &[P], checker: &Checker, speed: f64) -> bool {
+    let mut seq = SeqCheck::new(checker);
     polyline_states(piece, speed, checker)
         .iter()
-        .all(|s| checker.valid(s))
+        .all(|s| seq.valid(s))
 }
 
 /// States along a polyline with the tangent heading at each vertex (the mean direction of

@@ -4,7 +4,7 @@
 use dubins_paths::f64::{DubinsPath, PosRot};
 use dubins_paths::{PathType, SegmentType};
 
-use crate::planning::validity::Checker;
+use crate::planning::validity::{Checker, SeqCheck};
 use crate::vehicle::{State, wrap_angle};
 
 /// A checked analytic expansion.
@@ -112,9 +112,10 @@ pub fn expand(
     };
     let n = checker.substeps(length, length / rho);
     let mut dense = Vec::with_capacity(n);
+    let mut seq = SeqCheck::new(checker);
     for k in 1..n {
         let s = at(length * k as f64 / n as f64);
-        if !checker.valid(&s) {
+        if !seq.valid(&s) {
             return Err(Rejected::Collision);
         }
         dense.push(s);
@@ -123,7 +124,7 @@ pub fn expand(
         speed: from.speed,
         ..*to
     };
-    if !checker.valid(&end) {
+    if !seq.valid(&end) {
         return Err(Rejected::Collision);
     }
     dense.push(end);

@@ -15,7 +15,7 @@ use crate::planning::problem::Problem;
 use crate::planning::run::Run;
 use crate::planning::solution::{PlanStatus, Solution};
 use crate::planning::tree::{Steering, Tree};
-use crate::planning::validity::Checker;
+use crate::planning::validity::{Checker, SeqCheck};
 use crate::vehicle::{State, wrap_angle};
 
 /// A search node.
@@ -374,8 +374,9 @@ impl<'p> Search<'p> {
             let (mut ok, mut arrived) = (true, false);
             let arc = self.checker.arc_iter(&from, v, d, dt);
             let total = arc.len();
+            let mut seq = SeqCheck::new(self.checker);
             for (q, sc) in arc {
-                if !self.checker.valid_sc(&q, sc) {
+                if !seq.valid_sc(&q, sc) {
                     ok = false;
                     break;
                 }

@@ -96,7 +96,8 @@ impl Tree {
             node.steer.clamp(-steering.max_steer, steering.max_steer)
         };
         let dt = len / steering.speed.max(1e-9);
-        self.add_motion(near, steer, dt, checker, steering, target)
+        let mut seq = super::SeqCheck::new(checker);
+        self.add_motion(near, steer, dt, &mut seq, steering, target)
             .unwrap_or(Extend::Trapped)
     }
 }

@@ -32,7 +32,7 @@ pub use self::index::HEADING_WEIGHT;
 use self::index::{kd_add, state_key};
 
 use super::problem::Target;
-use super::validity::Checker;
+use super::validity::{Checker, SeqCheck};
 use crate::geometry::P;
 use crate::vehicle::State;
 
@@ -488,11 +488,13 @@ impl Tree {
         }
         let cands = &mut buf[..n];
         cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // one sequence check for every candidate: they all start at the node
+        let mut seq = SeqCheck::new(checker);
         for &(_, k, d) in cands.iter() {
             if k < 64 {
                 self.used[near] |= 1u64 << k;
             }
-            if let Some(r) = self.add_motion(near, d, steering.dt, checker, steering, target) {
+            if let Some(r) = self.add_motion(near, d, steering.dt, &mut seq, steering, target) {
                 self.exhaust_if_used(near, allowed);
                 return r;
             }
@@ -512,10 +514,11 @@ impl Tree {
         near: usize,
         steer: f64,
         dt: f64,
-        checker: &Checker,
+        seq: &mut SeqCheck,
         steering: &Steering,
         target: &Target,
     ) -> Option<Extend> {
+        let checker = seq.checker();
         let from = self.nodes[near].state;
         let v = if self.reversed {
             -steering.speed
@@ -525,7 +528,7 @@ impl Tree {
         let states = &mut self.scratch;
         states.clear();
         for (q, sc) in checker.arc_iter(&from, v, steer, dt) {
-            if !checker.valid_sc(&q, sc) {
+            if !seq.valid_sc(&q, sc) {
                 return None;
             }
             states.push(q);

@@ -23,12 +23,15 @@ use parry2d::math::{Pose, Vector};
 use parry2d::query;
 use parry2d::shape::SharedShape;
 
+mod clearance;
 pub mod convex;
 pub mod explain;
 mod grid;
 mod pretest;
+mod seq;
 pub mod traits;
 
+pub use seq::SeqCheck;
 pub use traits::{Constraint, Hit, MotionValidator, StateValidityChecker};
 
 use grid::{CandBuf, cell_of};
@@ -39,6 +42,28 @@ use pretest::{
 use super::problem::Problem;
 use crate::geometry::{P, Shape};
 use crate::vehicle::{State, VehicleParams};
+
+/// A footprint as [`Checker::hit`] sees it ([`Checker::foot`]).
+struct Foot {
+    /// World bounding box of the corners: x0, y0, x1, y1 [m].
+    aabb: [f64; 4],
+    /// parry's f32 centre (origin-relative) [m].
+    tx: f32,
+    ty: f32,
+    /// The corners the pre-test measures (origin-relative, from the f32 centre) [m].
+    rect: [[f64; 2]; 4],
+    rlo: [f64; 2],
+    rhi: [f64; 2],
+}
+
+/// What the pre-test measured of an entry: its box gap (x, y), its f64 distance, or
+/// nothing (a shape it cannot measure, left to parry) [m].
+#[derive(Debug, Clone, Copy)]
+enum Measured {
+    Box(f64, f64),
+    Dist(f64),
+    Unknown,
+}
 
 struct Entry {
     shape: SharedShape,
@@ -113,6 +138,14 @@ impl Geom {
                 Some(convex_distance(rect, v))
             }
             Geom::Poly(_) => None,
+        }
+    }
+
+    /// Whether [`Geom::distance_to_rect`] measures this geometry (else it says `None`).
+    fn distance_to_rect_known(&self) -> bool {
+        match self {
+            Geom::Ball(..) | Geom::Seg(..) => true,
+            Geom::Poly(v) => v.len() >= 3 && v.len() <= PRETEST_MAX_VERTICES,
         }
     }
 }
@@ -230,6 +263,7 @@ impl Checker {
             }
         }
         let v = problem.vehicle;
+        let pad = (resolution.max(1e-3) / 2.0) as f32;
         Checker {
             vehicle: v,
             origin,
@@ -247,7 +281,7 @@ impl Checker {
                 (v.width / 2.0) as f32 as f64,
             ),
             resolution: resolution.max(1e-3),
-            pad: (resolution.max(1e-3) / 2.0) as f32,
+            pad,
             verify_pretest: cfg!(debug_assertions),
             constraint: problem.constraint.clone(),
         }
@@ -286,11 +320,18 @@ impl Checker {
         self.resolution
     }
 
-    fn candidates(&self, x0: f64, y0: f64, x1: f64, y1: f64, out: &mut CandBuf) {
-        out.clear();
+    /// The grid cells a box touches: (i0, j0, i1, j1), clamped into the grid.
+    #[inline]
+    fn cell_range(&self, x0: f64, y0: f64, x1: f64, y1: f64) -> (usize, usize, usize, usize) {
         let lo = self.grid_lo;
         let (i0, j0) = cell_of(lo, self.cell, self.nx, self.ny, x0, y0);
         let (i1, j1) = cell_of(lo, self.cell, self.nx, self.ny, x1, y1);
+        (i0, j0, i1, j1)
+    }
+
+    fn candidates(&self, x0: f64, y0: f64, x1: f64, y1: f64, out: &mut CandBuf) {
+        out.clear();
+        let (i0, j0, i1, j1) = self.cell_range(x0, y0, x1, y1);
         for j in j0..=j1 {
             for i in i0..=i1 {
                 out.extend_from_slice(&self.grid[j * self.nx + i]);
@@ -306,8 +347,18 @@ impl Checker {
 
     /// [`Checker::hit`] given `s.heading.sin_cos()` if known.
     fn hit_sc(&self, s: &State, sc: Option<(f64, f64)>) -> Option<Hit> {
+        match self.foot(s, sc) {
+            Ok(f) => self.hit_foot(s, &f),
+            Err(h) => Some(h),
+        }
+    }
+
+    /// The footprint at `s` as the queries see it; `Err(Hit::Bounds)` when a corner leaves
+    /// the bounds or `s` is not finite.
+    #[inline]
+    fn foot(&self, s: &State, sc: Option<(f64, f64)>) -> Result<Foot, Hit> {
         if !(s.x.is_finite() && s.y.is_finite() && s.heading.is_finite()) {
-            return Some(Hit::Bounds);
+            return Err(Hit::Bounds);
         }
         // `VehicleParams::footprint_corners` and `footprint_centre`, with one sin/cos
         let v = &self.vehicle;
@@ -321,7 +372,7 @@ impl Checker {
         let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
         for &(x, y) in &corners {
             if x < lo.x || x > hi.x || y < lo.y || y > hi.y {
-                return Some(Hit::Bounds);
+                return Err(Hit::Bounds);
             }
             x0 = x0.min(x);
             y0 = y0.min(y);
@@ -329,7 +380,6 @@ impl Checker {
             y1 = y1.max(y);
         }
         let (tx, ty) = ((cx - self.origin.x) as f32, (cy - self.origin.y) as f32);
-        let pose = || Pose::new(Vector::new(tx, ty), s.heading as f32);
         // The footprint as parry sees it (f32 centre and half extents; the f64 rotation
         // differs from parry's f32 one by far less than the pre-test's slack), in f64.
         let rect = {
@@ -345,6 +395,19 @@ impl Checker {
                 rhi[k] = rhi[k].max(p[k]);
             }
         }
+        Ok(Foot {
+            aabb: [x0, y0, x1, y1],
+            tx,
+            ty,
+            rect,
+            rlo,
+            rhi,
+        })
+    }
+
+    /// The first thing the footprint `f` (at `s`, within the bounds) violates, if any.
+    fn hit_foot(&self, s: &State, f: &Foot) -> Option<Hit> {
+        let [x0, y0, x1, y1] = f.aabb;
         let mut buf = CandBuf::new();
         self.candidates(x0, y0, x1, y1, &mut buf);
         for &k in buf.as_slice() {
@@ -352,20 +415,15 @@ impl Checker {
                 continue;
             }
             let e = &self.entries[k as usize];
-            let thr = e.margin + self.pad;
-            let bad = match self.pretest(e, &rect, rlo, rhi, thr as f64) {
-                Some(b) => {
-                    if self.verify_pretest {
-                        assert_eq!(b, self.parry_bad(&pose(), e, thr), "pre-test disagrees");
-                    }
-                    b
-                }
-                None => self.parry_bad(&pose(), e, thr),
-            };
-            if bad {
+            if self.entry_bad(s, f, e).0 {
                 return Some(e.hit);
             }
         }
+        self.constraint_hit(s)
+    }
+
+    /// [`Hit::Constraint`] when the problem's constraint fails at `s`.
+    fn constraint_hit(&self, s: &State) -> Option<Hit> {
         match &self.constraint {
             Some(c) if !c.holds(s) => Some(Hit::Constraint),
             _ => None,
@@ -383,7 +441,7 @@ impl Checker {
 
     /// Conservative exact pre-test of [`Checker::parry_bad`]: `Some(verdict)` when the f64
     /// distance is clear of the threshold by more than parry's tolerance and rounding could
-    /// account for, `None` when parry must decide.
+    /// account for, `None` when parry must decide; with what it measured.
     fn pretest(
         &self,
         e: &Entry,
@@ -391,22 +449,48 @@ impl Checker {
         rlo: [f64; 2],
         rhi: [f64; 2],
         thr: f64,
-    ) -> Option<bool> {
+    ) -> (Option<bool>, Measured) {
         let clear = thr + PRETEST_ABS;
         // bounding-box gap: a lower bound on the distance
         let gx = (e.lo[0] - rhi[0]).max(rlo[0] - e.hi[0]).max(0.0);
         let gy = (e.lo[1] - rhi[1]).max(rlo[1] - e.hi[1]).max(0.0);
         if gx >= clear || gy >= clear || gx * gx + gy * gy >= clear * clear {
-            return Some(false);
+            return (Some(false), Measured::Box(gx, gy));
         }
-        let d = e.geom.distance_to_rect(rect)?;
-        if d >= clear {
+        let Some(d) = e.geom.distance_to_rect(rect) else {
+            return (None, Measured::Unknown);
+        };
+        let verdict = if d >= clear {
             Some(false)
         } else if d <= thr * (1.0 - PRETEST_REL) - PRETEST_ABS {
             Some(true)
         } else {
             None
-        }
+        };
+        (verdict, Measured::Dist(d))
+    }
+
+    /// Whether entry `e` violates the footprint `f` at `s` (the pre-test, parry where it
+    /// cannot tell), with what the pre-test measured.
+    fn entry_bad(&self, s: &State, f: &Foot, e: &Entry) -> (bool, Measured) {
+        let pose = || Pose::new(Vector::new(f.tx, f.ty), s.heading as f32);
+        let thr = e.margin + self.pad;
+        let (verdict, m) = self.pretest(e, &f.rect, f.rlo, f.rhi, thr as f64);
+        let bad = match verdict {
+            Some(b) => {
+                if self.verify_pretest {
+                    assert_eq!(
+                        b,
+                        self.parry_bad(&pose(), e, thr),
+                        "pre-test disagrees: {m:?} against threshold {thr} for {:?} at {s:?}",
+                        e.hit
+                    );
+                }
+                b
+            }
+            None => self.parry_bad(&pose(), e, thr),
+        };
+        (bad, m)
     }
 
     /// This checker with every pre-test decision cross-checked against parry: a query
@@ -420,59 +504,6 @@ impl Checker {
     /// Whether the footprint at `s` is valid.
     pub fn valid(&self, s: &State) -> bool {
         self.hit(s).is_none()
-    }
-
-    /// [`Checker::valid`] given `s.heading.sin_cos()` if known.
-    pub(crate) fn valid_sc(&self, s: &State, sc: Option<(f64, f64)>) -> bool {
-        self.hit_sc(s, sc).is_none()
-    }
-
-    /// Smallest distance from the footprint at `s` to any considered obstacle [m]
-    /// (curbs excluded; `f64::INFINITY` when there is none).
-    pub fn clearance(&self, s: &State) -> f64 {
-        let (cx, cy) = self.vehicle.footprint_centre(s.x, s.y, s.heading);
-        let pose = Pose::new(
-            Vector::new((cx - self.origin.x) as f32, (cy - self.origin.y) as f32),
-            s.heading as f32,
-        );
-        let dist = |e: &Entry| {
-            query::distance(&pose, self.footprint.as_ref(), &e.pose, e.shape.as_ref())
-                .map(|d| d.distance as f64)
-                .unwrap_or(0.0)
-        };
-        // The minimum over the entries, asked nearest box first: an entry whose bounding
-        // box is farther from the footprint's box than the smallest distance found so far
-        // (plus far more than parry's f32 rounding) cannot be the minimum, so parry is not
-        // asked for it. The minimum is the same as over every entry.
-        let (sn, cs) = s.heading.sin_cos();
-        let (hx, hy) = self.half_extents;
-        let (ex, ey) = (hx * cs.abs() + hy * sn.abs(), hx * sn.abs() + hy * cs.abs());
-        // the entries' boxes are relative to the origin, like the parry poses
-        let (fx, fy) = (pose.translation.x as f64, pose.translation.y as f64);
-        let gap = |e: &Entry| {
-            let gx = (e.lo[0] - (fx + ex)).max((fx - ex) - e.hi[0]).max(0.0);
-            let gy = (e.lo[1] - (fy + ey)).max((fy - ey) - e.hi[1]).max(0.0);
-            gx.hypot(gy)
-        };
-        let mut near: Vec<(f64, usize)> = self
-            .entries
-            .iter()
-            .enumerate()
-            .filter(|(k, e)| {
-                self.mask.as_ref().is_none_or(|m| m[*k]) && matches!(e.hit, Hit::Obstacle(_))
-            })
-            .map(|(k, e)| (gap(e), k))
-            .collect();
-        near.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let mut best = f64::INFINITY;
-        for &(lower, k) in &near {
-            let slack = 10.0 * PRETEST_ABS + PRETEST_REL * best + 1e-6 * fx.abs().max(fy.abs());
-            if lower > best + slack {
-                break;
-            }
-            best = best.min(dist(&self.entries[k]));
-        }
-        best
     }
 
     /// Number of sub-steps needed to check a motion of length `d` [m] turning by `dpsi`.
@@ -494,7 +525,7 @@ impl Checker {
     }
 
     /// The states of [`Checker::arc_states`] one at a time, each with the sine and cosine
-    /// of its heading when they are known for free (for [`Checker::valid_sc`]).
+    /// of its heading when they are known for free (for [`SeqCheck::valid_sc`]).
     pub(crate) fn arc_iter(&self, from: &State, v: f64, steer: f64, dt: f64) -> ArcStates {
         let l = self.vehicle.wheelbase;
         let d = v * dt;
@@ -516,9 +547,10 @@ impl Checker {
 
     /// Whether the bicycle arc is valid at every checked state (the start excluded).
     pub fn arc_valid(&self, from: &State, v: f64, steer: f64, dt: f64) -> bool {
+        let mut seq = SeqCheck::new(self);
         self.arc_states(from, v, steer, dt)
             .iter()
-            .all(|s| self.valid(s))
+            .all(|s| seq.valid(s))
     }
 
     /// Whether `a → b` is a drivable straight join: they coincide within 1 cm, or the bearing

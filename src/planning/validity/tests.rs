@@ -122,12 +122,12 @@ fn a_considering_view_agrees_with_a_checker_built_for_the_subset() {
 
 /// The clearance asks parry only for the entries whose boxes could hold the minimum; it
 /// must be bit for bit the minimum of parry's distance over every considered obstacle,
-/// over every shipped world (worlds/ and worlds/roads/) near every obstacle.
+/// over every shipped world (worlds/, worlds/roads/, worlds/hard/) near every obstacle.
 #[test]
 fn pruned_clearance_is_the_minimum_over_every_obstacle_bit_for_bit() {
     let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(23);
     let mut compared = 0usize;
-    for dir in ["/worlds", "/worlds/roads"] {
+    for dir in ["/worlds", "/worlds/roads", "/worlds/hard"] {
         let dir = format!("{}{dir}", env!("CARGO_MANIFEST_DIR"));
         for path in crate::world::world_files(&dir).unwrap() {
             let world = crate::world::World::load(&path).unwrap();
@@ -179,4 +179,67 @@ fn pruned_clearance_is_the_minimum_over_every_obstacle_bit_for_bit() {
         }
     }
     assert!(compared > 500, "{compared}");
+}
+
+/// The sequence check decides most states of a motion by a certificate; every verdict
+/// must still be `Checker::valid`'s. Over every shipped world (worlds/, worlds/roads/, worlds/hard/),
+/// three safety radii, the full and a 4× finer checker and a considering view: random
+/// bicycle arcs and straight runs from near each obstacle, curb and the destination,
+/// every state asked of both.
+#[test]
+fn sequence_check_agrees_with_the_plain_check_on_every_shipped_world() {
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(29);
+    let (mut states, mut certified, mut invalid) = (0usize, 0usize, 0usize);
+    for dir in ["/worlds", "/worlds/roads", "/worlds/hard"] {
+        let dir = format!("{}{dir}", env!("CARGO_MANIFEST_DIR"));
+        for path in crate::world::world_files(&dir).unwrap() {
+            let world = crate::world::World::load(&path).unwrap();
+            for r_s in [0.9, 1.8, 2.7] {
+                let mut problem = world.problem_at_start();
+                problem.safety_radius = r_s;
+                let all: Vec<usize> = (0..problem.obstacles.len()).collect();
+                let half: Vec<usize> = all.iter().copied().step_by(2).collect();
+                let full = Checker::all(&problem);
+                let fine = Checker::with_resolution(&problem, &all, full.resolution() / 4.0);
+                let view = full.considering(&half);
+                let mut anchors: Vec<P> = problem
+                    .obstacles
+                    .iter()
+                    .flat_map(|o| o.outline.iter().copied())
+                    .collect();
+                anchors.extend(
+                    problem
+                        .curbs
+                        .iter()
+                        .step_by(4)
+                        .map(|(a, b)| (a + b.coords) / 2.0),
+                );
+                anchors.push(problem.goal.pos);
+                for a in anchors {
+                    let from = State {
+                        x: a.x + rng.random_range(-5.0..5.0),
+                        y: a.y + rng.random_range(-5.0..5.0),
+                        heading: rng.random_range(-3.2..3.2),
+                        speed: 0.0,
+                    };
+                    let steer = rng.random_range(-0.6..0.6);
+                    let v = rng.random_range(-4.0..4.0);
+                    for checker in [&full, &fine, &view] {
+                        let mut seq = SeqCheck::new(checker);
+                        for (s, sc) in checker.arc_iter(&from, v, steer, 1.5) {
+                            let plain = checker.valid(&s);
+                            assert_eq!(seq.valid_sc(&s, sc), plain, "{} {s:?}", world.name);
+                            states += 1;
+                            invalid += usize::from(!plain);
+                        }
+                        certified += seq.certified();
+                    }
+                }
+            }
+        }
+    }
+    // both verdicts are common, and many states were decided by a certificate
+    assert!(states > 50_000, "{states}");
+    assert!(invalid > states / 20, "{invalid} of {states} invalid");
+    assert!(certified > 10_000, "{certified} of {states} certified");
 }

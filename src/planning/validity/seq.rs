@@ -1,0 +1,153 @@
+//! Checking the dense states of one motion in order, with certificates (the speed issue):
+//! a valid state's footprint is *certified* free by a slack σ [m] — every entry that could
+//! come near is farther than its threshold by more than σ (as the f64 pre-test measures it,
+//! within the pre-test's own decision rule) — and a later state whose footprint corners
+//! each lie within σ of the certified ones needs no entry tests: the pre-test would say
+//! "clear" for every entry there. Only its bounds and the problem's constraint are checked.
+//!
+//! Why the verdict is [`Checker::valid`]'s, bit for bit: the footprint is the convex hull
+//! of its corners, so moving every corner by at most δ moves every footprint point by at
+//! most δ, and every distance shrinks by at most δ. An entry whose f64 distance (or box
+//! gap) was clear of the threshold by σ > δ is still clear at the new footprint, so the
+//! pre-test decides it `Some(false)` there (its box test or its distance test, whichever
+//! runs), as the full query would. Entries outside the grid cells of the footprint's box
+//! grown by [`CERT_REACH`] plus the largest threshold are farther than that reach. Entries
+//! the pre-test cannot measure (polygons of more than 32 vertices) certify only by their
+//! box gap (divided by √2, since each box side moves by at most δ). Rounding is covered by
+//! [`CERT_ROUNDING`].
+
+use super::grid::CandBuf;
+use super::pretest::PRETEST_ABS;
+use super::{Checker, Foot, Hit, Measured};
+use crate::vehicle::State;
+
+/// The largest slack a certificate gives [m] (a motion's states are a few centimetres to
+/// a decimetre apart).
+pub const CERT_REACH: f64 = 1.0;
+/// Subtracted from every certificate: far more than the f64 rounding of the distances at
+/// map coordinates (the entries are origin-relative) [m].
+const CERT_ROUNDING: f64 = 1e-6;
+
+/// A [`Checker`] asked about the states of one motion in order (see the module docs):
+/// [`SeqCheck::valid_sc`] says what [`Checker::valid`] says.
+pub struct SeqCheck<'a> {
+    checker: &'a Checker,
+    /// The last certified footprint's corners and its slack σ [m].
+    anchor: Option<([[f64; 2]; 4], f64)>,
+    /// States decided by a certificate (no entry tests).
+    certified: usize,
+}
+
+impl<'a> SeqCheck<'a> {
+    /// A sequence check with no certificate yet.
+    pub fn new(checker: &'a Checker) -> Self {
+        Self {
+            checker,
+            anchor: None,
+            certified: 0,
+        }
+    }
+
+    /// The checker asked.
+    pub fn checker(&self) -> &'a Checker {
+        self.checker
+    }
+
+    /// How many states so far were decided by a certificate, without entry tests.
+    pub fn certified(&self) -> usize {
+        self.certified
+    }
+
+    /// [`Checker::valid`] at `s`.
+    pub fn valid(&mut self, s: &State) -> bool {
+        self.valid_sc(s, None)
+    }
+
+    /// [`Checker::valid`] at `s`, given `s.heading.sin_cos()` if known.
+    pub fn valid_sc(&mut self, s: &State, sc: Option<(f64, f64)>) -> bool {
+        let c = self.checker;
+        let f = match c.foot(s, sc) {
+            Ok(f) => f,
+            Err(_) => return false,
+        };
+        let covers = |a: &Option<([[f64; 2]; 4], f64)>| {
+            a.as_ref().is_some_and(|(corners, slack)| {
+                let moved = corners
+                    .iter()
+                    .zip(&f.rect)
+                    .map(|(a, b)| {
+                        let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+                        dx * dx + dy * dy
+                    })
+                    .fold(0.0, f64::max);
+                moved < slack * slack
+            })
+        };
+        if covers(&self.anchor) {
+            self.certified += 1;
+            return c.constraint_hit(s).is_none();
+        }
+        let (hit, slack) = c.hit_certified(s, &f);
+        if hit.is_some() {
+            self.anchor = None;
+            return false;
+        }
+        self.anchor = (slack > 0.0).then_some((f.rect, slack));
+        true
+    }
+}
+
+impl Checker {
+    /// [`Checker::hit_foot`], and when valid, the slack σ [m] by which every entry is
+    /// clear at `f` (0 when none can be certified; see the module docs), in the same pass:
+    /// the entries of the footprint box's grid cells are measured as they are tested, and
+    /// every other entry's (margin-grown) box lies outside those cells, so it is at least
+    /// as far as the footprint box is from the cells' outer boundary (infinitely far where
+    /// the cells reach the grid's edge: entries beyond it are clamped into the edge cells).
+    fn hit_certified(&self, s: &State, f: &Foot) -> (Option<Hit>, f64) {
+        let [x0, y0, x1, y1] = f.aabb;
+        let (i0, j0, i1, j1) = self.cell_range(x0, y0, x1, y1);
+        let (lo, cell) = (self.grid_lo, self.cell);
+        let side = |at_edge: bool, gap: f64| if at_edge { f64::INFINITY } else { gap };
+        let outside = side(i0 == 0, x0 - (lo.x + i0 as f64 * cell))
+            .min(side(j0 == 0, y0 - (lo.y + j0 as f64 * cell)))
+            .min(side(i1 + 1 >= self.nx, lo.x + (i1 + 1) as f64 * cell - x1))
+            .min(side(j1 + 1 >= self.ny, lo.y + (j1 + 1) as f64 * cell - y1));
+        // an entry's grid box is its parry box grown by its margin + 1e-3, and its pre-test
+        // threshold is margin + pad + 1e-3; the pre-test's corners (from the f32 centre)
+        // and parry's boxes differ from the world ones by far less than 1e-3 m
+        let mut slack = (outside - self.pad as f64 - 2e-3).min(CERT_REACH);
+        let mut buf = CandBuf::new();
+        self.candidates(x0, y0, x1, y1, &mut buf);
+        for &k in buf.as_slice() {
+            if self.mask.as_ref().is_some_and(|m| !m[k as usize]) {
+                continue;
+            }
+            let e = &self.entries[k as usize];
+            let (bad, m) = self.entry_bad(s, f, e);
+            if bad {
+                return (Some(e.hit), 0.0);
+            }
+            if slack > 0.0 {
+                let clear = (e.margin + self.pad) as f64 + PRETEST_ABS;
+                let es = match m {
+                    Measured::Box(gx, gy) => {
+                        let s = (gx * gx + gy * gy).sqrt() - clear;
+                        if e.geom.distance_to_rect_known() {
+                            s
+                        } else {
+                            s / std::f64::consts::SQRT_2
+                        }
+                    }
+                    Measured::Dist(d) => d - clear,
+                    Measured::Unknown => 0.0,
+                };
+                slack = slack.min(es);
+            }
+        }
+        match self.constraint_hit(s) {
+            Some(h) => (Some(h), 0.0),
+            None => (None, (slack - CERT_ROUNDING).max(0.0)),
+        }
+    }
+}
