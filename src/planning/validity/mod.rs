@@ -47,6 +47,8 @@ use crate::vehicle::{State, VehicleParams};
 struct Foot {
     /// World bounding box of the corners: x0, y0, x1, y1 [m].
     aabb: [f64; 4],
+    /// Smallest distance of a corner from the bounds' edges [m].
+    bounds_gap: f64,
     /// parry's f32 centre (origin-relative) [m].
     tx: f32,
     ty: f32,
@@ -395,8 +397,10 @@ impl Checker {
                 rhi[k] = rhi[k].max(p[k]);
             }
         }
+        let bounds_gap = (x0 - lo.x).min(y0 - lo.y).min(hi.x - x1).min(hi.y - y1);
         Ok(Foot {
             aabb: [x0, y0, x1, y1],
+            bounds_gap,
             tx,
             ty,
             rect,
@@ -504,6 +508,17 @@ impl Checker {
     /// Whether the footprint at `s` is valid.
     pub fn valid(&self, s: &State) -> bool {
         self.hit(s).is_none()
+    }
+
+    /// The farthest a footprint corner (as the bounds test or the pre-test sees it) lies
+    /// from the state's reference point (the rear axle) [m].
+    fn corner_reach(&self) -> f64 {
+        let v = &self.vehicle;
+        let (hl, hw) = (
+            (v.length / 2.0).max(self.half_extents.0),
+            (v.width / 2.0).max(self.half_extents.1),
+        );
+        (v.centre_offset().abs() + hl).hypot(hw)
     }
 
     /// Number of sub-steps needed to check a motion of length `d` [m] turning by `dpsi`.

@@ -1,9 +1,10 @@
 //! Checking the dense states of one motion in order, with certificates (the speed issue):
 //! a valid state's footprint is *certified* free by a slack σ [m] — every entry that could
 //! come near is farther than its threshold by more than σ (as the f64 pre-test measures it,
-//! within the pre-test's own decision rule) — and a later state whose footprint corners
-//! each lie within σ of the certified ones needs no entry tests: the pre-test would say
-//! "clear" for every entry there. Only its bounds and the problem's constraint are checked.
+//! within the pre-test's own decision rule), and every corner is more than σ inside the
+//! bounds — and a later state whose footprint corners each lie within σ of the certified
+//! ones needs no entry tests: the pre-test would say "clear" for every entry there. Only the
+//! problem's constraint is checked.
 //!
 //! Why the verdict is [`Checker::valid`]'s, bit for bit: the footprint is the convex hull
 //! of its corners, so moving every corner by at most δ moves every footprint point by at
@@ -11,10 +12,13 @@
 //! gap) was clear of the threshold by σ > δ is still clear at the new footprint, so the
 //! pre-test decides it `Some(false)` there (its box test or its distance test, whichever
 //! runs), as the full query would. Entries outside the grid cells of the footprint's box
-//! grown by [`CERT_REACH`] plus the largest threshold are farther than that reach. Entries
-//! the pre-test cannot measure (polygons of more than 32 vertices) certify only by their
-//! box gap (divided by √2, since each box side moves by at most δ). Rounding is covered by
-//! [`CERT_ROUNDING`].
+//! are at least as far as the box is from those cells' outer boundary. Entries the
+//! pre-test cannot measure (polygons of more than 32 vertices) certify only by their box
+//! gap (divided by √2, since each box side moves by at most δ). A corner at distance r from
+//! the state's reference point moves by at most |Δp| + r·|Δψ| between two states, which is
+//! the δ used (no sine or cosine is needed for a certified state). The f32 rounding of the
+//! pre-test's centre and f64 rounding are taken off σ ([`CERT_ROUNDING`] and a relative
+//! term).
 
 use super::grid::CandBuf;
 use super::pretest::PRETEST_ABS;
@@ -32,10 +36,22 @@ const CERT_ROUNDING: f64 = 1e-6;
 /// [`SeqCheck::valid_sc`] says what [`Checker::valid`] says.
 pub struct SeqCheck<'a> {
     checker: &'a Checker,
-    /// The last certified footprint's corners and its slack σ [m].
-    anchor: Option<([[f64; 2]; 4], f64)>,
+    /// The farthest footprint corner from a state's reference point [m].
+    reach: f64,
+    /// The last certified state.
+    anchor: Option<Anchor>,
     /// States decided by a certificate (no entry tests).
     certified: usize,
+}
+
+/// A certified state: its pose, and the slack σ [m] its footprint's corners may move by
+/// (entries and bounds), less the rounding of the f32 centre the pre-test uses.
+#[derive(Debug, Clone, Copy)]
+struct Anchor {
+    x: f64,
+    y: f64,
+    heading: f64,
+    slack: f64,
 }
 
 impl<'a> SeqCheck<'a> {
@@ -43,6 +59,7 @@ impl<'a> SeqCheck<'a> {
     pub fn new(checker: &'a Checker) -> Self {
         Self {
             checker,
+            reach: checker.corner_reach(),
             anchor: None,
             certified: 0,
         }
@@ -66,33 +83,35 @@ impl<'a> SeqCheck<'a> {
     /// [`Checker::valid`] at `s`, given `s.heading.sin_cos()` if known.
     pub fn valid_sc(&mut self, s: &State, sc: Option<(f64, f64)>) -> bool {
         let c = self.checker;
+        if let Some(a) = &self.anchor {
+            // every corner moves by at most the reference point's move plus the turn times
+            // the corner's distance from it (|2 sin(Δψ/2)| ≤ |Δψ|); NaN never certifies
+            let (dx, dy) = (s.x - a.x, s.y - a.y);
+            let moved = (dx * dx + dy * dy).sqrt() + self.reach * (s.heading - a.heading).abs();
+            if moved < a.slack {
+                self.certified += 1;
+                return c.constraint_hit(s).is_none();
+            }
+        }
         let f = match c.foot(s, sc) {
             Ok(f) => f,
             Err(_) => return false,
         };
-        let covers = |a: &Option<([[f64; 2]; 4], f64)>| {
-            a.as_ref().is_some_and(|(corners, slack)| {
-                let moved = corners
-                    .iter()
-                    .zip(&f.rect)
-                    .map(|(a, b)| {
-                        let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
-                        dx * dx + dy * dy
-                    })
-                    .fold(0.0, f64::max);
-                moved < slack * slack
-            })
-        };
-        if covers(&self.anchor) {
-            self.certified += 1;
-            return c.constraint_hit(s).is_none();
-        }
         let (hit, slack) = c.hit_certified(s, &f);
         if hit.is_some() {
             self.anchor = None;
             return false;
         }
-        self.anchor = (slack > 0.0).then_some((f.rect, slack));
+        // the pre-test's corners come from the f32 centre: each certified and later state's
+        // rounding (≤ 2⁻²⁴ of the coordinate per axis) is taken off the slack
+        let round = 4e-7 * (f.tx.abs() as f64 + f.ty.abs() as f64 + 1.0);
+        let slack = slack.min(f.bounds_gap - CERT_ROUNDING) - round;
+        self.anchor = (slack > 0.0).then_some(Anchor {
+            x: s.x,
+            y: s.y,
+            heading: s.heading,
+            slack,
+        });
         true
     }
 }
