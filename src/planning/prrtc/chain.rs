@@ -21,7 +21,7 @@ use crate::planning::join;
 use crate::planning::problem::Target;
 use crate::planning::run::Run;
 use crate::planning::tree::{NodeIndex, Tree};
-use crate::planning::validity::Hit;
+use crate::planning::validity::{Hit, SeqCheck};
 use crate::vehicle::State;
 
 /// Goals tried per hindering obstacle before the chain gives up.
@@ -40,8 +40,9 @@ impl Ctx<'_> {
     /// The obstacles `dense` hits, in driving order, each once.
     pub(super) fn hindering(&self, dense: &[State]) -> Vec<usize> {
         let mut out = Vec::new();
+        let mut seq = SeqCheck::new(self.all);
         for s in dense {
-            if let Some(Hit::Obstacle(i)) = self.all.hit(s)
+            if let Some(Hit::Obstacle(i)) = seq.hit(s)
                 && !out.contains(&i)
             {
                 out.push(i);

@@ -78,7 +78,7 @@ use super::solution::{PlanStatus, Solution};
 use super::tangent;
 use super::termination::Termination;
 use super::tree::{NodeIndex, Steering, Tree, can_move};
-use super::validity::{Checker, Hit};
+use super::validity::{Checker, Hit, SeqCheck};
 use crate::geometry::P;
 use crate::vehicle::State;
 
@@ -541,7 +541,8 @@ impl Ctx<'_> {
 
     /// The first obstacle not in `considered` that the dense path hits.
     fn first_obstacle(&self, dense: &[State], considered: &[usize]) -> Option<usize> {
-        dense.iter().find_map(|s| match self.all.hit(s) {
+        let mut seq = SeqCheck::new(self.all);
+        dense.iter().find_map(|s| match seq.hit(s) {
             Some(Hit::Obstacle(i)) if !considered.contains(&i) => Some(i),
             _ => None,
         })

@@ -630,10 +630,11 @@ impl Checker {
 
     /// The first dense state (index) in `states` that is invalid, with what it hit.
     pub fn first_hit(&self, states: &[State]) -> Option<(usize, Hit)> {
+        let mut seq = SeqCheck::new(self);
         states
             .iter()
             .enumerate()
-            .find_map(|(i, s)| self.hit(s).map(|h| (i, h)))
+            .find_map(|(i, s)| seq.hit(s).map(|h| (i, h)))
     }
 }
 

@@ -82,6 +82,16 @@ impl<'a> SeqCheck<'a> {
 
     /// [`Checker::valid`] at `s`, given `s.heading.sin_cos()` if known.
     pub fn valid_sc(&mut self, s: &State, sc: Option<(f64, f64)>) -> bool {
+        self.hit_sc(s, sc).is_none()
+    }
+
+    /// [`Checker::hit`] at `s`: the same first violation.
+    pub fn hit(&mut self, s: &State) -> Option<Hit> {
+        self.hit_sc(s, None)
+    }
+
+    /// [`Checker::hit`] at `s`, given `s.heading.sin_cos()` if known.
+    pub fn hit_sc(&mut self, s: &State, sc: Option<(f64, f64)>) -> Option<Hit> {
         let c = self.checker;
         if let Some(a) = &self.anchor {
             // every corner moves by at most the reference point's move plus the turn times
@@ -90,17 +100,17 @@ impl<'a> SeqCheck<'a> {
             let moved = (dx * dx + dy * dy).sqrt() + self.reach * (s.heading - a.heading).abs();
             if moved < a.slack {
                 self.certified += 1;
-                return c.constraint_hit(s).is_none();
+                return c.constraint_hit(s);
             }
         }
         let f = match c.foot(s, sc) {
             Ok(f) => f,
-            Err(_) => return false,
+            Err(h) => return Some(h),
         };
         let (hit, slack) = c.hit_certified(s, &f);
         if hit.is_some() {
             self.anchor = None;
-            return false;
+            return hit;
         }
         // the pre-test's corners come from the f32 centre: each certified and later state's
         // rounding (≤ 2⁻²⁴ of the coordinate per axis) is taken off the slack
@@ -112,7 +122,7 @@ impl<'a> SeqCheck<'a> {
             heading: s.heading,
             slack,
         });
-        true
+        None
     }
 }
 

@@ -181,11 +181,11 @@ fn pruned_clearance_is_the_minimum_over_every_obstacle_bit_for_bit() {
     assert!(compared > 500, "{compared}");
 }
 
-/// The sequence check decides most states of a motion by a certificate; every verdict
-/// must still be `Checker::valid`'s. Over every shipped world (worlds/, worlds/roads/, worlds/hard/),
-/// three safety radii, the full and a 4× finer checker and a considering view: random
-/// bicycle arcs and straight runs from near each obstacle, curb and the destination,
-/// every state asked of both.
+/// The sequence check decides many states of a motion by a certificate; every verdict
+/// (and the violation it reports) must still be `Checker::hit`'s. Over every shipped world
+/// (worlds/, worlds/roads/, worlds/hard/), three safety radii, the full and a 4× finer
+/// checker and a considering view: random bicycle arcs, forward and backward, from near
+/// each obstacle, curb and the destination, every state asked of both.
 #[test]
 fn sequence_check_agrees_with_the_plain_check_on_every_shipped_world() {
     let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(29);
@@ -227,10 +227,10 @@ fn sequence_check_agrees_with_the_plain_check_on_every_shipped_world() {
                     for checker in [&full, &fine, &view] {
                         let mut seq = SeqCheck::new(checker);
                         for (s, sc) in checker.arc_iter(&from, v, steer, 1.5) {
-                            let plain = checker.valid(&s);
-                            assert_eq!(seq.valid_sc(&s, sc), plain, "{} {s:?}", world.name);
+                            let plain = checker.hit(&s);
+                            assert_eq!(seq.hit_sc(&s, sc), plain, "{} {s:?}", world.name);
                             states += 1;
-                            invalid += usize::from(!plain);
+                            invalid += usize::from(plain.is_some());
                         }
                         certified += seq.certified();
                     }
