@@ -11,7 +11,7 @@ use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use prrtc::geometry::{P, convex_contains};
 use prrtc::planning::ppm::{Ppm, PpmParams, sigma_metres};
 use prrtc::planning::tree::{Steering, Tree};
-use prrtc::planning::validity::Checker;
+use prrtc::planning::validity::{Checker, SeqCheck};
 use prrtc::planning::{self, Problem};
 use prrtc::world::{PlannerKind, World};
 
@@ -125,6 +125,16 @@ fn bench_blocks(c: &mut Criterion) {
             black_box(checker.valid(black_box(&states[k])))
         })
     });
+    // the same states in driving order through one sequence check, as the planners ask
+    // them (certificates decide most): the time per state is this over states.len()
+    g.throughput(criterion::Throughput::Elements(states.len() as u64));
+    g.bench_function("validity_sequence", |b| {
+        b.iter(|| {
+            let mut seq = SeqCheck::new(&checker);
+            black_box(states.iter().filter(|s| seq.valid(s)).count())
+        })
+    });
+    g.throughput(criterion::Throughput::Elements(1));
     let steering = Steering::from_problem(&problem);
     g.bench_function("arc_check", |b| {
         b.iter(|| {

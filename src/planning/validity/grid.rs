@@ -83,14 +83,16 @@ pub(super) fn cell_of(lo: P, cell: f64, nx: usize, ny: usize, x: f64, y: f64) ->
     let i = (x - lo.x) / cell;
     let j = (y - lo.y) / cell;
     let ci = if i.is_finite() {
-        i.clamp(0.0, (nx - 1) as f64)
+        i.clamp(0.0, (nx - 1) as i64 as f64)
     } else {
         0.0
     };
     let cj = if j.is_finite() {
-        j.clamp(0.0, (ny - 1) as f64)
+        j.clamp(0.0, (ny - 1) as i64 as f64)
     } else {
         0.0
     };
-    (ci as usize, cj as usize)
+    // through i64: one truncating conversion instruction (f64 → u64 needs several on
+    // x86-64), the same value for these clamped, non-negative numbers
+    (ci as i64 as usize, cj as i64 as usize)
 }

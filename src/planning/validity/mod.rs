@@ -47,8 +47,6 @@ use crate::vehicle::{State, VehicleParams};
 struct Foot {
     /// World bounding box of the corners: x0, y0, x1, y1 [m].
     aabb: [f64; 4],
-    /// Smallest distance of a corner from the bounds' edges [m].
-    bounds_gap: f64,
     /// parry's f32 centre (origin-relative) [m].
     tx: f32,
     ty: f32,
@@ -397,10 +395,8 @@ impl Checker {
                 rhi[k] = rhi[k].max(p[k]);
             }
         }
-        let bounds_gap = (x0 - lo.x).min(y0 - lo.y).min(hi.x - x1).min(hi.y - y1);
         Ok(Foot {
             aabb: [x0, y0, x1, y1],
-            bounds_gap,
             tx,
             ty,
             rect,

@@ -115,7 +115,9 @@ impl<'a> SeqCheck<'a> {
         // the pre-test's corners come from the f32 centre: each certified and later state's
         // rounding (≤ 2⁻²⁴ of the coordinate per axis) is taken off the slack
         let round = 4e-7 * (f.tx.abs() as f64 + f.ty.abs() as f64 + 1.0);
-        let slack = slack.min(f.bounds_gap - CERT_ROUNDING) - round;
+        let ([x0, y0, x1, y1], (lo, hi)) = (f.aabb, c.bounds);
+        let bounds_gap = (x0 - lo.x).min(y0 - lo.y).min(hi.x - x1).min(hi.y - y1);
+        let slack = slack.min(bounds_gap - CERT_ROUNDING) - round;
         self.anchor = (slack > 0.0).then_some(Anchor {
             x: s.x,
             y: s.y,
