@@ -16,6 +16,10 @@
 //! *extra* clearance (from curbs too), so that the footprint between two checked states —
 //! never farther than half the resolution from one of them — keeps the full margin: a path
 //! valid at this resolution stays valid when re-checked at any finer one.
+//!
+//! The states of one motion are best asked through a [`SeqCheck`] (`seq.rs`): it gives the
+//! same verdicts, but a valid state's measured slack to everything nearby certifies the
+//! following states that stay within it, without testing entries again.
 
 use std::sync::Arc;
 

@@ -120,7 +120,8 @@ fn a_considering_view_agrees_with_a_checker_built_for_the_subset() {
     assert!(differ_from_all > 50, "{differ_from_all}");
 }
 
-/// The clearance asks parry only for the entries whose boxes could hold the minimum; it
+/// The clearance asks parry only for the entries whose boxes could hold the minimum (by a
+/// linear scan of the boxes, or by rings of grid cells on maps with many entries); it
 /// must be bit for bit the minimum of parry's distance over every considered obstacle,
 /// over every shipped world (worlds/, worlds/roads/, worlds/hard/) near every obstacle.
 #[test]
@@ -168,12 +169,11 @@ fn pruned_clearance_is_the_minimum_over_every_obstacle_bit_for_bit() {
                         .unwrap_or(0.0)
                     })
                     .fold(f64::INFINITY, f64::min);
-                assert_eq!(
-                    checker.clearance(&s).to_bits(),
-                    plain.to_bits(),
-                    "{}",
-                    world.name
-                );
+                // both searches: the linear scan and the grid rings (used past 256 entries)
+                for rings in [false, true] {
+                    let c = checker.clearance_by(&s, rings);
+                    assert_eq!(c.to_bits(), plain.to_bits(), "{} rings {rings}", world.name);
+                }
                 compared += 1;
             }
         }
