@@ -13,7 +13,7 @@
 //! a loop.
 
 use dubins_paths::PathType;
-use dubins_paths::f64::{DubinsPath, PosRot};
+use dubins_paths::f64::{DubinsPath, DubinsPathSampler, PosRot};
 
 use super::tree::Steering;
 use super::validity::{Checker, SeqCheck};
@@ -63,12 +63,11 @@ pub fn plausible(a: &State, b: &State, checker: &Checker, steering: &Steering) -
 
 /// A join's geometry.
 enum Curve {
-    Dubins(DubinsPath),
+    /// The crate's sampler: the segment ends computed once (the same values as
+    /// `DubinsPath::sample` computes on every call).
+    Dubins(DubinsPathSampler),
     /// A straight segment from `from` along `heading` [rad].
-    Straight {
-        from: State,
-        heading: f64,
-    },
+    Straight { from: State, heading: f64 },
 }
 
 impl Curve {
@@ -116,7 +115,7 @@ fn shortest(a: &State, b: &State, rho: f64) -> Option<(Curve, f64, f64)> {
     let len = path.length();
     let turn = (path.segment_length(0) + path.segment_length(2)) / rho;
     (len.is_finite() && len <= MAX_LENGTH_FACTOR * d && turn <= MAX_TURN).then_some((
-        Curve::Dubins(path),
+        Curve::Dubins(path.get_path_sampler()),
         len,
         turn,
     ))

@@ -88,7 +88,8 @@ pub fn expand(
             }
         };
         let (len, arcs) = (p.length(), (p.param[0] + p.param[2]) * rho);
-        (Some(p), len, arcs, first)
+        // the crate's sampler: the segment ends once, the same values as `p.sample`
+        (Some(p.get_path_sampler()), len, arcs, first)
     };
     if (first - steer).abs() > max_change + 1e-9 {
         return Err(Rejected::Shape);

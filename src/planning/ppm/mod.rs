@@ -182,11 +182,18 @@ impl Ppm {
         let bias = bias.clamp(0.0, MAX_BIAS);
         let factor = factor.clamp(MIN_FACTOR, 1.0);
         let two_s2 = 2.0 * sigma_m * sigma_m;
+        // Beyond this exponent bias·e^(−x) < 2⁻⁵³, so 1 + bias·e^(−x) rounds to exactly 1.0:
+        // the term is 0 there without calling exp (the same weights, bit for bit).
+        let cutoff = bias.max(1.0).ln() + 40.0;
         let goal_term = |c: &P| -> f64 {
             if bias == 0.0 || sigma_m <= 0.0 || two_s2 <= 0.0 {
                 return 0.0;
             }
-            let e = (-(c - goal).norm_squared() / two_s2).exp();
+            let x = (c - goal).norm_squared() / two_s2;
+            if x > cutoff {
+                return 0.0;
+            }
+            let e = (-x).exp();
             if e.is_finite() { bias * e } else { 0.0 }
         };
         let mut weight = vec![0.0; nx * ny];
