@@ -347,8 +347,20 @@ impl LaneGuide {
         if q.x.is_finite() && q.y.is_finite() {
             let g = &self.grid;
             let (cx, cy) = g.at(q);
-            for &k in &g.cells[(cy * g.nx + cx) as usize] {
-                bound = bound.min(self.keyed(k as usize, q, heading).0);
+            let cell = &g.cells[(cy * g.nx + cx) as usize];
+            // the segment with the nearest box usually gives a tight bound; should it run
+            // against `heading` (a key above 10⁶), every segment of the cell is asked
+            let nearest = cell.iter().min_by(|&&a, &&b| {
+                box_dist2(q, self.seg_boxes[a as usize])
+                    .total_cmp(&box_dist2(q, self.seg_boxes[b as usize]))
+            });
+            if let Some(&k) = nearest {
+                bound = self.keyed(k as usize, q, heading).0;
+            }
+            if bound >= 1e6 {
+                for &k in cell {
+                    bound = bound.min(self.keyed(k as usize, q, heading).0);
+                }
             }
         }
         // only segments whose boxes come within that key of q can rank first: those in the

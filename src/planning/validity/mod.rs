@@ -334,8 +334,12 @@ impl Checker {
     }
 
     fn candidates(&self, x0: f64, y0: f64, x1: f64, y1: f64, out: &mut CandBuf) {
+        self.candidates_in(self.cell_range(x0, y0, x1, y1), out);
+    }
+
+    /// The entries of the cells (i0, j0, i1, j1), ascending, each once.
+    fn candidates_in(&self, (i0, j0, i1, j1): (usize, usize, usize, usize), out: &mut CandBuf) {
         out.clear();
-        let (i0, j0, i1, j1) = self.cell_range(x0, y0, x1, y1);
         for j in j0..=j1 {
             for i in i0..=i1 {
                 out.extend_from_slice(&self.grid[j * self.nx + i]);

@@ -149,7 +149,7 @@ impl Checker {
         // and parry's boxes differ from the world ones by far less than 1e-3 m
         let mut slack = (outside - self.pad as f64 - 2e-3).min(CERT_REACH);
         let mut buf = CandBuf::new();
-        self.candidates(x0, y0, x1, y1, &mut buf);
+        self.candidates_in((i0, j0, i1, j1), &mut buf);
         for &k in buf.as_slice() {
             if self.mask.as_ref().is_some_and(|m| !m[k as usize]) {
                 continue;
