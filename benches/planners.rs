@@ -11,7 +11,8 @@ use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use prrtc::geometry::{P, convex_contains};
 use prrtc::planning::ppm::{Ppm, PpmParams, sigma_metres};
 use prrtc::planning::tree::{Steering, Tree};
-use prrtc::planning::validity::{Checker, SeqCheck};
+use prrtc::planning::validity::Checker;
+use prrtc::planning::validity::seq::SeqCheck;
 use prrtc::planning::{self, Problem};
 use prrtc::world::{PlannerKind, World};
 

@@ -16,7 +16,8 @@ use dubins_paths::PathType;
 use dubins_paths::f64::{DubinsPath, DubinsPathSampler, PosRot};
 
 use super::tree::Steering;
-use super::validity::{Checker, SeqCheck};
+use super::validity::Checker;
+use super::validity::seq::SeqCheck;
 use crate::vehicle::{State, VehicleParams, wrap_angle};
 
 /// Longest accepted join, as a multiple of the straight distance between its ends.

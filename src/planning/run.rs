@@ -11,7 +11,8 @@ use super::sampling::{self, DrivableCache, Explorer, PlanRng, PpmCache, SampleSo
 use super::solution::{PlanStatus, Solution, Stats, TreeRecord};
 use super::termination::Termination;
 use super::tree::{self, Extend, Steering, Tree};
-use super::validity::{Checker, SeqCheck};
+use super::validity::Checker;
+use super::validity::seq::SeqCheck;
 use crate::geometry::P;
 use crate::vehicle::State;
 

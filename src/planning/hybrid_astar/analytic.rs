@@ -4,7 +4,8 @@
 use dubins_paths::f64::{DubinsPath, PosRot};
 use dubins_paths::{PathType, SegmentType};
 
-use crate::planning::validity::{Checker, SeqCheck};
+use crate::planning::validity::Checker;
+use crate::planning::validity::seq::SeqCheck;
 use crate::vehicle::{State, wrap_angle};
 
 /// A checked analytic expansion.

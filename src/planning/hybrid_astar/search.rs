@@ -15,7 +15,8 @@ use crate::planning::problem::Problem;
 use crate::planning::run::Run;
 use crate::planning::solution::{PlanStatus, Solution};
 use crate::planning::tree::{Steering, Tree};
-use crate::planning::validity::{Checker, SeqCheck};
+use crate::planning::validity::Checker;
+use crate::planning::validity::seq::SeqCheck;
 use crate::vehicle::{State, wrap_angle};
 
 /// A search node.

@@ -21,7 +21,8 @@ use crate::planning::join;
 use crate::planning::problem::Target;
 use crate::planning::run::Run;
 use crate::planning::tree::{NodeIndex, Tree};
-use crate::planning::validity::{Hit, SeqCheck};
+use crate::planning::validity::Hit;
+use crate::planning::validity::seq::SeqCheck;
 use crate::vehicle::State;
 
 /// Goals tried per hindering obstacle before the chain gives up.

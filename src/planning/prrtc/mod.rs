@@ -78,7 +78,8 @@ use super::solution::{PlanStatus, Solution};
 use super::tangent;
 use super::termination::Termination;
 use super::tree::{NodeIndex, Steering, Tree, can_move};
-use super::validity::{Checker, Hit, SeqCheck};
+use super::validity::seq::SeqCheck;
+use super::validity::{Checker, Hit};
 use crate::geometry::P;
 use crate::vehicle::State;
 

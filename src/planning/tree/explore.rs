@@ -12,6 +12,7 @@ use crate::geometry::P;
 use crate::planning::problem::Target;
 use crate::planning::sampling::{Explorer, PlanRng};
 use crate::planning::validity::Checker;
+use crate::planning::validity::seq::SeqCheck;
 use crate::vehicle::State;
 
 impl Tree {
@@ -96,7 +97,7 @@ impl Tree {
             node.steer.clamp(-steering.max_steer, steering.max_steer)
         };
         let dt = len / steering.speed.max(1e-9);
-        let mut seq = super::SeqCheck::new(checker);
+        let mut seq = SeqCheck::new(checker);
         self.add_motion(near, steer, dt, &mut seq, steering, target)
             .unwrap_or(Extend::Trapped)
     }

@@ -32,7 +32,8 @@ pub use self::index::HEADING_WEIGHT;
 use self::index::{kd_add, state_key};
 
 use super::problem::Target;
-use super::validity::{Checker, SeqCheck};
+use super::validity::Checker;
+use super::validity::seq::SeqCheck;
 use crate::geometry::P;
 use crate::vehicle::State;
 

@@ -17,8 +17,8 @@
 //! never farther than half the resolution from one of them — keeps the full margin: a path
 //! valid at this resolution stays valid when re-checked at any finer one.
 //!
-//! The states of one motion are best asked through a [`SeqCheck`] (`seq.rs`): it gives the
-//! same verdicts, but a valid state's measured slack to everything nearby certifies the
+//! The states of one motion are best asked through a [`seq::SeqCheck`]: it gives the same
+//! verdicts, but a valid state's measured slack to everything nearby certifies the
 //! following states that stay within it, without testing entries again.
 
 use std::sync::Arc;
@@ -32,10 +32,9 @@ pub mod convex;
 pub mod explain;
 mod grid;
 mod pretest;
-mod seq;
+pub mod seq;
 pub mod traits;
 
-pub use seq::SeqCheck;
 pub use traits::{Constraint, Hit, MotionValidator, StateValidityChecker};
 
 use grid::{CandBuf, cell_of};
@@ -514,17 +513,6 @@ impl Checker {
         self.hit(s).is_none()
     }
 
-    /// The farthest a footprint corner (as the bounds test or the pre-test sees it) lies
-    /// from the state's reference point (the rear axle) [m].
-    fn corner_reach(&self) -> f64 {
-        let v = &self.vehicle;
-        let (hl, hw) = (
-            (v.length / 2.0).max(self.half_extents.0),
-            (v.width / 2.0).max(self.half_extents.1),
-        );
-        (v.centre_offset().abs() + hl).hypot(hw)
-    }
-
     /// Number of sub-steps needed to check a motion of length `d` [m] turning by `dpsi`.
     pub fn substeps(&self, d: f64, dpsi: f64) -> usize {
         // farthest footprint corner from the rear axle, the point states rotate about
@@ -544,7 +532,7 @@ impl Checker {
     }
 
     /// The states of [`Checker::arc_states`] one at a time, each with the sine and cosine
-    /// of its heading when they are known for free (for [`SeqCheck::valid_sc`]).
+    /// of its heading when they are known for free (for [`seq::SeqCheck::valid_sc`]).
     pub(crate) fn arc_iter(&self, from: &State, v: f64, steer: f64, dt: f64) -> ArcStates {
         let l = self.vehicle.wheelbase;
         let d = v * dt;
@@ -562,14 +550,6 @@ impl Checker {
             left: n,
             sc: None,
         }
-    }
-
-    /// Whether the bicycle arc is valid at every checked state (the start excluded).
-    pub fn arc_valid(&self, from: &State, v: f64, steer: f64, dt: f64) -> bool {
-        let mut seq = SeqCheck::new(self);
-        self.arc_states(from, v, steer, dt)
-            .iter()
-            .all(|s| seq.valid(s))
     }
 
     /// Whether `a → b` is a drivable straight join: they coincide within 1 cm, or the bearing
@@ -630,15 +610,6 @@ impl Checker {
         lerp(&a1, &b1, self.substeps(d, 0.0), out);
         let n2 = self.substeps(0.0, crate::vehicle::wrap_angle(b.heading - bearing));
         lerp(&b1, b, n2, out);
-    }
-
-    /// The first dense state (index) in `states` that is invalid, with what it hit.
-    pub fn first_hit(&self, states: &[State]) -> Option<(usize, Hit)> {
-        let mut seq = SeqCheck::new(self);
-        states
-            .iter()
-            .enumerate()
-            .find_map(|(i, s)| seq.hit(s).map(|h| (i, h)))
     }
 }
 

@@ -182,3 +182,33 @@ impl Checker {
         }
     }
 }
+
+impl Checker {
+    /// Whether the bicycle arc is valid at every checked state (the start excluded).
+    pub fn arc_valid(&self, from: &State, v: f64, steer: f64, dt: f64) -> bool {
+        let mut seq = SeqCheck::new(self);
+        self.arc_states(from, v, steer, dt)
+            .iter()
+            .all(|s| seq.valid(s))
+    }
+
+    /// The first dense state (index) in `states` that is invalid, with what it hit.
+    pub fn first_hit(&self, states: &[State]) -> Option<(usize, Hit)> {
+        let mut seq = SeqCheck::new(self);
+        states
+            .iter()
+            .enumerate()
+            .find_map(|(i, s)| seq.hit(s).map(|h| (i, h)))
+    }
+
+    /// The farthest a footprint corner (as the bounds test or the pre-test sees it) lies
+    /// from the state's reference point (the rear axle) [m].
+    fn corner_reach(&self) -> f64 {
+        let v = &self.vehicle;
+        let (hl, hw) = (
+            (v.length / 2.0).max(self.half_extents.0),
+            (v.width / 2.0).max(self.half_extents.1),
+        );
+        (v.centre_offset().abs() + hl).hypot(hw)
+    }
+}

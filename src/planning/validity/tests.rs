@@ -2,6 +2,7 @@
 
 use rand::{RngExt, SeedableRng};
 
+use super::seq::SeqCheck;
 use super::*;
 
 /// The f64 pre-test decides most queries without parry; in release builds it is not
