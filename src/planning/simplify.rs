@@ -242,10 +242,15 @@ pub fn polyline_states(pts: &[P], speed: f64, checker: &Checker) -> Vec<State> {
             })
             .collect();
     }
-    let seg_dir = |k: usize| {
-        let d = pts[k + 1] - pts[k];
-        d.y.atan2(d.x)
-    };
+    // each segment's direction once (the vertices between two use both)
+    let dirs: Vec<f64> = pts
+        .windows(2)
+        .map(|w| {
+            let d = w[1] - w[0];
+            d.y.atan2(d.x)
+        })
+        .collect();
+    let seg_dir = |k: usize| dirs[k];
     let mut headings = Vec::with_capacity(n);
     for k in 0..n {
         let h = if k == 0 {

@@ -54,7 +54,7 @@ pub(super) fn convex_overlap(a: &[[f64; 2]], b: &[[f64; 2]]) -> bool {
         }
         let edges = if n == 2 { 1 } else { n };
         (0..edges).any(|i| {
-            let e = sub(&axes_of[(i + 1) % n], &axes_of[i]);
+            let e = sub(&axes_of[next(i, n)], &axes_of[i]);
             let ax = [-e[1], e[0]];
             let proj = |pts: &[[f64; 2]]| {
                 pts.iter()
@@ -71,12 +71,18 @@ pub(super) fn convex_overlap(a: &[[f64; 2]], b: &[[f64; 2]]) -> bool {
     !separated(a, a, b) && !separated(b, a, b)
 }
 
+/// `(i + 1) % n` for i < n, without the division.
+#[inline]
+fn next(i: usize, n: usize) -> usize {
+    if i + 1 >= n { 0 } else { i + 1 }
+}
+
 /// The edges of a convex point set in order (one for a segment).
 #[inline]
 pub(super) fn edges(v: &[[f64; 2]]) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
     let n = v.len();
     let m = if n == 2 { 1 } else { n };
-    (0..m).map(move |i| (v[i], v[(i + 1) % n]))
+    (0..m).map(move |i| (v[i], v[next(i, n)]))
 }
 
 /// Distance between two convex point sets in order (0 when they overlap).
