@@ -324,15 +324,20 @@ pub(crate) fn sampler(
         let prior = cache
             .prior
             .get_or_insert_with(|| guide.prior_grid(params.min, cw, ch, nx, ny));
-        map.add_prior(&mut |k, _| {
-            let r = prior.get(k).copied().unwrap_or(0.0);
-            let near = classes
-                .as_ref()
-                .is_some_and(|c| c.get(k) != ppm::near::Class::Far);
-            w * r * if near { factor } else { 1.0 }
-        });
+        map.add_prior_until(
+            &mut |k, _| {
+                let r = prior.get(k).copied().unwrap_or(0.0);
+                let near = classes
+                    .as_ref()
+                    .is_some_and(|c| c.get(k) != ppm::near::Class::Far);
+                w * r * if near { factor } else { 1.0 }
+            },
+            stop,
+        );
     }
+    // (not once the budget is spent: the copy costs O(cells) and the plan is over)
     if let Some(d) = drivable
+        && !stop()
         && let Some(cells) = cache
             .drivable
             .iter()

@@ -116,6 +116,9 @@ pub struct Ppm {
     alias: Vec<u32>,
 }
 
+/// Steps of the alias-table build between two questions to its `stop`.
+const STOP_EVERY: usize = 1 << 16;
+
 impl Ppm {
     /// Builds the map.
     ///
@@ -229,7 +232,7 @@ impl Ppm {
         ppm.ny = ny;
         ppm.total = weight.iter().sum();
         ppm.weight = weight;
-        ppm.build_alias();
+        ppm.build_alias(stop);
         ppm
     }
 
@@ -238,6 +241,15 @@ impl Ppm {
     /// every cell that already has a positive density; non-finite or negative values count
     /// as 0. Off-road and occupied cells stay at 0.
     pub fn add_prior(&mut self, prior: &mut dyn FnMut(usize, &P) -> f64) {
+        self.add_prior_until(prior, &|| false);
+    }
+
+    /// [`Ppm::add_prior`], its alias table stopping (the map then empty) when `stop` says so.
+    pub fn add_prior_until(
+        &mut self,
+        prior: &mut dyn FnMut(usize, &P) -> f64,
+        stop: &dyn Fn() -> bool,
+    ) {
         if self.cells.is_empty() {
             return;
         }
@@ -254,17 +266,29 @@ impl Ppm {
             }
         }
         self.total = self.weight.iter().sum();
-        self.build_alias();
+        self.build_alias(stop);
     }
 
-    /// Vose's alias method over the positive-weight cells.
-    fn build_alias(&mut self) {
+    /// Vose's alias method over the positive-weight cells, asking `stop` every
+    /// [`STOP_EVERY`] steps: when it says stop, the map is left empty ([`Ppm::is_empty`]), so
+    /// a wall-time budget holds in this phase too (a map of millions of cells takes tens of
+    /// milliseconds here).
+    fn build_alias(&mut self, stop: &dyn Fn() -> bool) {
+        let stopped = |k: usize| k % STOP_EVERY == STOP_EVERY - 1 && stop();
+        if stop() {
+            self.cells.clear();
+            return;
+        }
         self.cells = (0..self.weight.len())
             .filter(|&i| self.weight[i] > 0.0)
             .map(|i| i as u32)
             .collect();
         let n = self.cells.len();
         if n == 0 || !self.total.is_finite() || self.total <= 0.0 {
+            self.cells.clear();
+            return;
+        }
+        if stop() {
             self.cells.clear();
             return;
         }
@@ -284,8 +308,18 @@ impl Ppm {
                 large.push(i);
             }
         }
+        if stop() {
+            self.cells.clear();
+            return;
+        }
         let mut prob = vec![1.0; n];
+        let mut step = 0;
         while let (Some(&s), Some(&l)) = (small.last(), large.last()) {
+            if stopped(step) {
+                self.cells.clear();
+                return;
+            }
+            step += 1;
             small.pop();
             prob[s] = p[s];
             alias[s] = l as u32;
@@ -305,7 +339,8 @@ impl Ppm {
         self.alias = alias;
     }
 
-    /// Whether no cell can be sampled (no free drivable cell, or invalid parameters).
+    /// Whether no cell can be sampled (no free drivable cell, invalid parameters, or a
+    /// build stopped by its budget).
     pub fn is_empty(&self) -> bool {
         self.cells.is_empty()
     }

@@ -337,3 +337,32 @@ fn an_interrupted_build_is_empty_and_stops_within_a_row() {
     let full = Ppm::build_cells_until(p, &mut |_, _| Some(f64::INFINITY), &|| false);
     assert_eq!(full.positive_cells(), 100 * 100);
 }
+
+/// A deadline that passes after every row was filled stops the alias table too (a map of
+/// millions of cells spends tens of milliseconds there): the map is empty, and the table
+/// build asks again between its passes and inside its main loop.
+#[test]
+fn a_deadline_during_the_alias_table_leaves_the_map_empty() {
+    let p = params(
+        P::new(0.0, 0.0),
+        P::new(400.0, 400.0),
+        1.0,
+        P::new(200.0, 200.0),
+        10.0,
+        5.0,
+    );
+    let rows = 400;
+    for extra in 1..=4 {
+        let checks = std::cell::Cell::new(0usize);
+        let map = Ppm::build_cells_until(p, &mut |_, _| Some(f64::INFINITY), &|| {
+            checks.set(checks.get() + 1);
+            // the rows and the check before the table pass; then `extra` more
+            checks.get() > rows + 1 + extra
+        });
+        assert!(map.is_empty(), "stopped at alias check {extra}");
+        assert_eq!(checks.get(), rows + 2 + extra);
+    }
+    // without a deadline the same map is whole
+    let full = Ppm::build_cells_until(p, &mut |_, _| Some(f64::INFINITY), &|| false);
+    assert_eq!(full.positive_cells(), 400 * 400);
+}
