@@ -19,14 +19,8 @@ import os
 import subprocess
 import sys
 
-STUDY_WORLDS = [
-    "worlds/one_lane_left_turn.ron",
-    "worlds/fig5a_pothole_left_turn.ron",
-    "worlds/fig5b_pothole_straight.ron",
-    "worlds/fig6a_two_lane_breakdown_pothole_left.ron",
-    "worlds/fig6b_two_lane_breakdown_pothole_right.ron",
-    "worlds/comparison.ron",
-]
+# the paper worlds of the light study, as the results docs name them
+from regen_results import PAPER_WORLDS as STUDY_WORLDS  # noqa: E402
 TIMING_KEYS = {"median_planning_time_ms"}
 
 
