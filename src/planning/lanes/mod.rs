@@ -323,10 +323,11 @@ impl LaneGuide {
         segs: impl Iterator<Item = usize>,
         bound: f64,
     ) -> Option<Projection> {
-        let slack = box_slack(q.x.abs().max(q.y.abs()));
         let mut best: Option<(f64, Projection)> = None;
         for k in segs {
             let b = best.map_or(bound, |(b, _)| b.min(bound));
+            // the rounding of both distances grows with the coordinates and the distance
+            let slack = box_slack(q.x.abs().max(q.y.abs()) + b);
             if b.is_finite() && box_dist2(q, self.seg_boxes[k]) > (b + slack) * (b + slack) {
                 continue;
             }
@@ -366,7 +367,7 @@ impl LaneGuide {
         // only segments whose boxes come within that key of q can rank first: those in the
         // grid cells the disc of that radius touches, visited in index order
         let near = if bound.is_finite() {
-            self.segments_near(q, bound + box_slack(q.x.abs().max(q.y.abs())))
+            self.segments_near(q, bound + box_slack(q.x.abs().max(q.y.abs()) + bound))
         } else {
             None
         };

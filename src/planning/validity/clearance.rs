@@ -39,7 +39,9 @@ impl Checker {
         // every entry whose box is within that distance (plus far more than parry's f32
         // rounding); an entry beyond it is farther than the minimum. The same minimum as
         // over every entry, in two passes over the boxes (no sorting, no allocation).
-        let (sn, cs) = s.heading.sin_cos();
+        // parry turns the footprint by the f32 heading (far from 0 it differs from the f64
+        // one by up to 0.03 rad at 10⁶ rad): the box is the one parry sees
+        let (sn, cs) = (s.heading as f32 as f64).sin_cos();
         let (hx, hy) = self.half_extents;
         let (ex, ey) = (hx * cs.abs() + hy * sn.abs(), hx * sn.abs() + hy * cs.abs());
         // the entries' boxes are relative to the origin, like the parry poses

@@ -686,3 +686,5 @@ impl MotionValidator for Checker {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_adversarial;

@@ -17,8 +17,8 @@
 //! gap (divided by √2, since each box side moves by at most δ). A corner at distance r from
 //! the state's reference point moves by at most |Δp| + r·|Δψ| between two states, which is
 //! the δ used (no sine or cosine is needed for a certified state). The f32 rounding of the
-//! pre-test's centre and f64 rounding are taken off σ ([`CERT_ROUNDING`] and a relative
-//! term).
+//! pre-test's centre and f64 rounding are taken off σ ([`CERT_ROUNDING`], and terms relative
+//! to the origin-relative and to the world coordinates, [`WORLD_ROUNDING`]).
 
 use super::grid::CandBuf;
 use super::pretest::PRETEST_ABS;
@@ -31,6 +31,10 @@ pub const CERT_REACH: f64 = 1.0;
 /// Subtracted from every certificate: far more than the f64 rounding of the distances at
 /// map coordinates (the entries are origin-relative) [m].
 const CERT_ROUNDING: f64 = 1e-6;
+/// Per metre of a state's world coordinates, subtracted from its certificate: 64 ulps,
+/// far more than the rounding of its corners (maps far from the origin; a hostile review
+/// found the bounds test rounding past a fixed slack at 10¹² m).
+const WORLD_ROUNDING: f64 = 64.0 * f64::EPSILON;
 
 /// A [`Checker`] asked about the states of one motion in order (see the module docs):
 /// [`SeqCheck::valid_sc`] says what [`Checker::valid`] says.
@@ -113,8 +117,11 @@ impl<'a> SeqCheck<'a> {
             return hit;
         }
         // the pre-test's corners come from the f32 centre: each certified and later state's
-        // rounding (≤ 2⁻²⁴ of the coordinate per axis) is taken off the slack
-        let round = 4e-7 * (f.tx.abs() as f64 + f.ty.abs() as f64 + 1.0);
+        // rounding (≤ 2⁻²⁴ of the coordinate per axis) is taken off the slack; so is the f64
+        // rounding of corners computed at the state's own (world) coordinates, which the
+        // bounds test sees and the origin-relative centre inherits (a few ulps of them)
+        let round = 4e-7 * (f.tx.abs() as f64 + f.ty.abs() as f64 + 1.0)
+            + WORLD_ROUNDING * (s.x.abs() + s.y.abs() + self.reach);
         let ([x0, y0, x1, y1], (lo, hi)) = (f.aabb, c.bounds);
         let bounds_gap = (x0 - lo.x).min(y0 - lo.y).min(hi.x - x1).min(hi.y - y1);
         let slack = slack.min(bounds_gap - CERT_ROUNDING) - round;
