@@ -252,7 +252,10 @@ fn sequence_check_and_clearance_hold_on_adversarial_maps() {
         }
     }
     // many states, both verdicts, and certificates in use
-    assert!(n > 100_000 && inv > n / 50 && cert > n / 10, "{n} {inv} {cert}");
+    assert!(
+        n > 100_000 && inv > n / 50 && cert > n / 10,
+        "{n} {inv} {cert}"
+    );
 }
 
 /// The clearance at headings near 10⁶ rad (parry turns the footprint by the f32 heading).
