@@ -121,6 +121,32 @@ fn a_considering_view_agrees_with_a_checker_built_for_the_subset() {
     assert!(differ_from_all > 50, "{differ_from_all}");
 }
 
+/// parry's distance from the footprint at `s` to the nearest considered obstacle, over
+/// every entry: the reference of the clearance tests.
+pub(super) fn plain_clearance(checker: &Checker, s: &State) -> f64 {
+    let (cx, cy) = checker.vehicle.footprint_centre(s.x, s.y, s.heading);
+    let pose = Pose::new(
+        Vector::new(
+            (cx - checker.origin.x) as f32,
+            (cy - checker.origin.y) as f32,
+        ),
+        s.heading as f32,
+    );
+    checker
+        .entries
+        .iter()
+        .enumerate()
+        .filter(|(k, e)| {
+            matches!(e.hit, Hit::Obstacle(_)) && checker.mask.as_ref().is_none_or(|m| m[*k])
+        })
+        .map(|(_, e)| {
+            query::distance(&pose, checker.footprint.as_ref(), &e.pose, e.shape.as_ref())
+                .map(|d| d.distance as f64)
+                .unwrap_or(0.0)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// The clearance asks parry only for the entries whose boxes could hold the minimum (by a
 /// linear scan of the boxes, or by rings of grid cells on maps with many entries); it
 /// must be bit for bit the minimum of parry's distance over every considered obstacle,
@@ -147,29 +173,7 @@ fn pruned_clearance_is_the_minimum_over_every_obstacle_bit_for_bit() {
                     heading: rng.random_range(-3.2..3.2),
                     speed: 0.0,
                 };
-                let (cx, cy) = checker.vehicle.footprint_centre(s.x, s.y, s.heading);
-                let pose = Pose::new(
-                    Vector::new(
-                        (cx - checker.origin.x) as f32,
-                        (cy - checker.origin.y) as f32,
-                    ),
-                    s.heading as f32,
-                );
-                let plain = checker
-                    .entries
-                    .iter()
-                    .filter(|e| matches!(e.hit, Hit::Obstacle(_)))
-                    .map(|e| {
-                        query::distance(
-                            &pose,
-                            checker.footprint.as_ref(),
-                            &e.pose,
-                            e.shape.as_ref(),
-                        )
-                        .map(|d| d.distance as f64)
-                        .unwrap_or(0.0)
-                    })
-                    .fold(f64::INFINITY, f64::min);
+                let plain = plain_clearance(&checker, &s);
                 // both searches: the linear scan and the grid rings (used past 256 entries)
                 for rings in [false, true] {
                     let c = checker.clearance_by(&s, rings);

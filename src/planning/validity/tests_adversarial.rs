@@ -6,6 +6,7 @@
 use rand::{RngExt, SeedableRng};
 
 use super::seq::SeqCheck;
+use super::tests::plain_clearance;
 use super::*;
 
 /// A random problem for the adversarial tests (a hostile review, 2026-12-16): `n_obs`
@@ -211,33 +212,7 @@ fn sequence_check_and_clearance_hold_on_adversarial_maps() {
                             heading: rng.random_range(-3.2..3.2),
                             speed: 0.0,
                         };
-                        let (cx, cy) = checker.vehicle.footprint_centre(s.x, s.y, s.heading);
-                        let pose = Pose::new(
-                            Vector::new(
-                                (cx - checker.origin.x) as f32,
-                                (cy - checker.origin.y) as f32,
-                            ),
-                            s.heading as f32,
-                        );
-                        let plain = checker
-                            .entries
-                            .iter()
-                            .enumerate()
-                            .filter(|(k, e)| {
-                                matches!(e.hit, Hit::Obstacle(_))
-                                    && checker.mask.as_ref().is_none_or(|m| m[*k])
-                            })
-                            .map(|(_, e)| {
-                                query::distance(
-                                    &pose,
-                                    checker.footprint.as_ref(),
-                                    &e.pose,
-                                    e.shape.as_ref(),
-                                )
-                                .map(|d| d.distance as f64)
-                                .unwrap_or(0.0)
-                            })
-                            .fold(f64::INFINITY, f64::min);
+                        let plain = plain_clearance(checker, &s);
                         for rings in [false, true] {
                             let c = checker.clearance_by(&s, rings);
                             assert_eq!(
@@ -287,24 +262,7 @@ fn clearance_holds_for_huge_headings() {
                 heading: 1e6 + rng.random_range(-3.2..3.2),
                 speed: 0.0,
             };
-            let (cx, cy) = checker.vehicle.footprint_centre(s.x, s.y, s.heading);
-            let pose = Pose::new(
-                Vector::new(
-                    (cx - checker.origin.x) as f32,
-                    (cy - checker.origin.y) as f32,
-                ),
-                s.heading as f32,
-            );
-            let plain = checker
-                .entries
-                .iter()
-                .filter(|e| matches!(e.hit, Hit::Obstacle(_)))
-                .map(|e| {
-                    query::distance(&pose, checker.footprint.as_ref(), &e.pose, e.shape.as_ref())
-                        .map(|d| d.distance as f64)
-                        .unwrap_or(0.0)
-                })
-                .fold(f64::INFINITY, f64::min);
+            let plain = plain_clearance(&checker, &s);
             for rings in [false, true] {
                 total += 1;
                 let c = checker.clearance_by(&s, rings);
@@ -359,24 +317,7 @@ fn clearance_regression_huge_heading_three_circles() {
         heading: 999998.516663956,
         speed: 0.0,
     };
-    let (cx, cy) = checker.vehicle.footprint_centre(s.x, s.y, s.heading);
-    let pose = Pose::new(
-        Vector::new(
-            (cx - checker.origin.x) as f32,
-            (cy - checker.origin.y) as f32,
-        ),
-        s.heading as f32,
-    );
-    let plain = checker
-        .entries
-        .iter()
-        .filter(|e| matches!(e.hit, Hit::Obstacle(_)))
-        .map(|e| {
-            query::distance(&pose, checker.footprint.as_ref(), &e.pose, e.shape.as_ref())
-                .unwrap()
-                .distance as f64
-        })
-        .fold(f64::INFINITY, f64::min);
+    let plain = plain_clearance(&checker, &s);
     for rings in [false, true] {
         assert_eq!(checker.clearance_by(&s, rings), plain, "rings {rings}");
     }
