@@ -1,5 +1,7 @@
 //! The footprint clearance along a path (the tracker's speed profile, Hybrid A*'s cost).
 
+use std::cell::Cell;
+
 use parry2d::math::{Pose, Vector};
 use parry2d::query;
 
@@ -57,7 +59,21 @@ impl Checker {
         let slack =
             |best: f64| 10.0 * PRETEST_ABS + PRETEST_REL * best + 1e-6 * fx.abs().max(fy.abs());
         if rings {
-            return self.clearance_by_rings(fx, fy, ex, ey, &gap2, &considered, &dist, &slack);
+            // the same test for every entry the rings reach; they stop once every entry not
+            // yet seen is beyond the minimum found
+            let best = Cell::new(f64::INFINITY);
+            let (ox, oy) = (self.origin.x, self.origin.y);
+            self.visit_rings(
+                [fx - ex + ox, fy - ey + oy, fx + ex + ox, fy + ey + oy],
+                &mut |k| {
+                    let (e, b) = (&self.entries[k], best.get());
+                    if considered(k, e) && not_beyond(gap2(e), b + slack(b)) {
+                        best.set(b.min(dist(e)));
+                    }
+                },
+                &|outside| outside > best.get() + slack(best.get()),
+            );
+            return best.get();
         }
         let nearest = self
             .entries
@@ -80,27 +96,19 @@ impl Checker {
         best
     }
 
-    /// [`Checker::clearance`] over many entries: the grid cells of the footprint's box,
-    /// then rings of cells around them, until every entry not yet seen is farther than the
-    /// minimum found (an entry's grid box is its box grown by its margin + 1 mm, so an
-    /// entry outside the cells visited is beyond their outer boundary; where they reach the
-    /// grid's edge, entries beyond it are clamped into the edge cells and were seen).
-    #[allow(clippy::too_many_arguments)]
-    fn clearance_by_rings(
+    /// The entries of the grid cells of the world box `aabb`, then of rings of cells
+    /// around them, each cell once (an entry may come more than once), until `done` says so
+    /// of how far every entry not yet visited is ([`Checker::beyond_cells`]) or the whole
+    /// grid is visited ([`Checker::clearance`] on maps with many entries).
+    fn visit_rings(
         &self,
-        fx: f64,
-        fy: f64,
-        ex: f64,
-        ey: f64,
-        gap2: &dyn Fn(&Entry) -> f64,
-        considered: &dyn Fn(usize, &Entry) -> bool,
-        dist: &dyn Fn(&Entry) -> f64,
-        slack: &dyn Fn(f64) -> f64,
-    ) -> f64 {
-        let (ox, oy) = (self.origin.x, self.origin.y);
-        let (wx0, wy0, wx1, wy1) = (fx - ex + ox, fy - ey + oy, fx + ex + ox, fy + ey + oy);
-        let (i0, j0, i1, j1) = self.cell_range(wx0, wy0, wx1, wy1);
-        let (nx, ny, cell, lo) = (self.nx, self.ny, self.cell, self.grid_lo);
+        aabb: [f64; 4],
+        visit: &mut dyn FnMut(usize),
+        done: &dyn Fn(f64) -> bool,
+    ) {
+        let [x0, y0, x1, y1] = aabb;
+        let (i0, j0, i1, j1) = self.cell_range(x0, y0, x1, y1);
+        let (nx, ny) = (self.nx, self.ny);
         let range = |r: usize| {
             (
                 i0.saturating_sub(r),
@@ -109,17 +117,9 @@ impl Checker {
                 (j1 + r).min(ny - 1),
             )
         };
-        let mut best = f64::INFINITY;
-        let visit = |i: usize, j: usize, best: &mut f64| {
+        let mut cell = |i: usize, j: usize| {
             for &k in &self.grid[j * nx + i] {
-                let e = &self.entries[k as usize];
-                if !considered(k as usize, e) {
-                    continue;
-                }
-                let reach = *best + slack(*best);
-                if not_beyond(gap2(e), reach) {
-                    *best = best.min(dist(e));
-                }
+                visit(k as usize);
             }
         };
         let mut r = 0;
@@ -131,24 +131,19 @@ impl Checker {
                     // rows through the previous range: only the columns beside it are new
                     Some((p0, q0, p1, q1)) if j >= q0 && j <= q1 => {
                         for i in (a0..p0).chain(p1 + 1..=a1) {
-                            visit(i, j, &mut best);
+                            cell(i, j);
                         }
                     }
                     _ => {
                         for i in a0..=a1 {
-                            visit(i, j, &mut best);
+                            cell(i, j);
                         }
                     }
                 }
             }
-            let side = |edge: bool, g: f64| if edge { f64::INFINITY } else { g };
-            let outside = side(a0 == 0, wx0 - (lo.x + a0 as f64 * cell))
-                .min(side(b0 == 0, wy0 - (lo.y + b0 as f64 * cell)))
-                .min(side(a1 + 1 >= nx, lo.x + (a1 + 1) as f64 * cell - wx1))
-                .min(side(b1 + 1 >= ny, lo.y + (b1 + 1) as f64 * cell - wy1));
             let whole = a0 == 0 && b0 == 0 && a1 + 1 >= nx && b1 + 1 >= ny;
-            if whole || outside > best + slack(best) {
-                return best;
+            if whole || done(self.beyond_cells(aabb, (a0, b0, a1, b1))) {
+                return;
             }
             r += 1;
         }

@@ -145,12 +145,7 @@ impl Checker {
     fn hit_certified(&self, s: &State, f: &Foot) -> (Option<Hit>, f64) {
         let [x0, y0, x1, y1] = f.aabb;
         let (i0, j0, i1, j1) = self.cell_range(x0, y0, x1, y1);
-        let (lo, cell) = (self.grid_lo, self.cell);
-        let side = |at_edge: bool, gap: f64| if at_edge { f64::INFINITY } else { gap };
-        let outside = side(i0 == 0, x0 - (lo.x + i0 as f64 * cell))
-            .min(side(j0 == 0, y0 - (lo.y + j0 as f64 * cell)))
-            .min(side(i1 + 1 >= self.nx, lo.x + (i1 + 1) as f64 * cell - x1))
-            .min(side(j1 + 1 >= self.ny, lo.y + (j1 + 1) as f64 * cell - y1));
+        let outside = self.beyond_cells(f.aabb, (i0, j0, i1, j1));
         // an entry's grid box is its parry box grown by its margin + 1e-3, and its pre-test
         // threshold is margin + pad + 1e-3; the pre-test's corners (from the f32 centre)
         // and parry's boxes differ from the world ones by far less than 1e-3 m
