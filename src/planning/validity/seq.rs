@@ -203,6 +203,25 @@ impl Checker {
             .find_map(|(i, s)| seq.hit(s).map(|h| (i, h)))
     }
 
+    /// How far the world box (x0, y0, x1, y1) lies inside the outer boundary of the grid
+    /// cells (i0, j0, i1, j1) [m]: an entry in none of those cells has its grid box (its
+    /// parry box grown by its margin + 1 mm) at least this far away. Infinite towards a
+    /// side where the cells reach the grid's edge (entries beyond it are clamped into the
+    /// edge cells).
+    #[inline]
+    pub(super) fn beyond_cells(
+        &self,
+        [x0, y0, x1, y1]: [f64; 4],
+        (i0, j0, i1, j1): (usize, usize, usize, usize),
+    ) -> f64 {
+        let (lo, cell) = (self.grid_lo, self.cell);
+        let side = |at_edge: bool, gap: f64| if at_edge { f64::INFINITY } else { gap };
+        side(i0 == 0, x0 - (lo.x + i0 as f64 * cell))
+            .min(side(j0 == 0, y0 - (lo.y + j0 as f64 * cell)))
+            .min(side(i1 + 1 >= self.nx, lo.x + (i1 + 1) as f64 * cell - x1))
+            .min(side(j1 + 1 >= self.ny, lo.y + (j1 + 1) as f64 * cell - y1))
+    }
+
     /// The farthest a footprint corner (as the bounds test or the pre-test sees it) lies
     /// from the state's reference point (the rear axle) [m].
     fn corner_reach(&self) -> f64 {
