@@ -23,10 +23,34 @@ fn import(name: &str) -> Imported {
     import_file(&scenario(name), &Options::default()).unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("prrtc-commonroad-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+/// A path `name` in a fresh temporary directory, removed with it when dropped.
+struct Tmp {
+    path: PathBuf,
+    _dir: tempfile::TempDir,
+}
+
+impl std::ops::Deref for Tmp {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl AsRef<Path> for Tmp {
+    fn as_ref(&self) -> &Path {
+        &self.path
+    }
+}
+
+fn tmp(name: &str) -> Tmp {
+    let dir = tempfile::Builder::new()
+        .prefix("prrtc-commonroad-")
+        .tempdir()
+        .unwrap();
+    Tmp {
+        path: dir.path().join(name),
+        _dir: dir,
+    }
 }
 
 fn prrtc(args: &[&str]) -> (i32, String, String) {
