@@ -11,7 +11,6 @@ Usage: scripts/hostile_worlds.py OUT_DIR   (deterministic: fixed seeds)
 import math
 import os
 import random
-import sys
 
 SIZE = 2000.0
 
@@ -72,4 +71,8 @@ def main(out):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "hostile")
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("out_dir", nargs="?", default="hostile", help="where to write the worlds")
+    main(ap.parse_args().out_dir)

@@ -10,15 +10,18 @@ use crate::world::World;
 pub const TRAJECTORY_HEADER: &str = "t_s,x_m,y_m,heading_rad,speed_mps,steer_rad,cmd_speed_mps,cmd_steer_rad,cross_track_error_m,heading_error_rad,clearance_m";
 
 /// A fixed 6-decimal cell; empty for NaN (the initial row's commands), −1 for an infinite
-/// clearance.
+/// clearance. A value that rounds to zero is "0.000000", whatever its sign (−0, −1e-9).
 fn cell(v: f64) -> String {
     if v.is_nan() {
         String::new()
     } else if v.is_infinite() {
         "-1".into()
     } else {
-        // + 0.0 turns −0 into 0: no "-0.000000" cells
-        format!("{:.6}", v + 0.0)
+        let s = format!("{v:.6}");
+        match s.strip_prefix('-') {
+            Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
+            _ => s,
+        }
     }
 }
 
@@ -174,4 +177,20 @@ pub fn scene(world: &World, r: &EpisodeResult) -> crate::render::Scene {
         );
     }
     sc
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cell;
+
+    #[test]
+    fn cells_that_round_to_zero_have_no_sign() {
+        for v in [0.0, -0.0, -1e-9, -4.9e-7, 4.9e-7] {
+            assert_eq!(cell(v), "0.000000", "{v:e}");
+        }
+        assert_eq!(cell(-6e-7), "-0.000001");
+        assert_eq!(cell(-1.5), "-1.500000");
+        assert_eq!(cell(f64::NAN), "");
+        assert_eq!(cell(f64::INFINITY), "-1");
+    }
 }
