@@ -34,6 +34,7 @@ mod grid;
 mod pretest;
 pub mod seq;
 pub mod traits;
+mod verify;
 
 pub use traits::{Constraint, Hit, MotionValidator, StateValidityChecker};
 
@@ -486,12 +487,7 @@ impl Checker {
         let bad = match verdict {
             Some(b) => {
                 if self.verify_pretest {
-                    assert_eq!(
-                        b,
-                        self.parry_bad(&pose(), e, thr),
-                        "pre-test disagrees: {m:?} against threshold {thr} for {:?} at {s:?}",
-                        e.hit
-                    );
+                    self.verify_verdict(s, f, e, thr, b, m);
                 }
                 b
             }
@@ -501,8 +497,9 @@ impl Checker {
     }
 
     /// This checker with every pre-test decision cross-checked against parry: a query
-    /// panics where the f64 pre-test and parry disagree (always on in debug builds; the
-    /// release-build test suite turns it on with this).
+    /// panics where the f64 pre-test disagrees with parry and with an independent f64
+    /// distance (`verify.rs`; always on in debug builds; the release-build test suite turns
+    /// it on with this).
     pub fn verifying(mut self) -> Self {
         self.verify_pretest = true;
         self

@@ -5,14 +5,12 @@ use rand::{RngExt, SeedableRng};
 use super::seq::SeqCheck;
 use super::*;
 
-/// The f64 pre-test decides most queries without parry; in release builds it is not
-/// cross-checked unless asked, so this test asks: over every shipped world, random poses
-/// near each obstacle, curb and the bounds, every pre-test verdict must equal parry's (a
-/// disagreement panics inside the query).
-#[test]
-fn pretest_agrees_with_parry_on_every_shipped_world() {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds");
-    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(7);
+/// Random poses within 4 m of every obstacle outline point, curb midpoint and the goal of
+/// every world in `dir`, at three safety radii, asked of a verifying checker (a pre-test
+/// verdict that neither parry nor the independent distance gives panics inside the query):
+/// (queries, invalid ones).
+fn verified_queries_near_everything(dir: &str, seed: u64) -> (usize, usize) {
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
     let mut queries = 0usize;
     let mut invalid = 0usize;
     for path in crate::world::world_files(dir).unwrap() {
@@ -42,11 +40,49 @@ fn pretest_agrees_with_parry_on_every_shipped_world() {
             }
         }
     }
+    (queries, invalid)
+}
+
+/// The f64 pre-test decides most queries without parry; in release builds it is not
+/// cross-checked unless asked, so this test asks: over every shipped world, random poses
+/// near each obstacle, curb and the bounds, every pre-test verdict must equal parry's or,
+/// where parry says otherwise, the independent distance's (`verify.rs`).
+#[test]
+fn pretest_agrees_with_parry_on_every_shipped_world() {
+    let (queries, invalid) =
+        verified_queries_near_everything(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds"), 7);
     // both verdicts occur often, so both branches of the pre-test were exercised
     assert!(queries > 10_000, "{queries} queries");
     assert!(
         invalid > queries / 10 && invalid < queries * 9 / 10,
         "{invalid} of {queries} invalid"
+    );
+}
+
+/// worlds/hard holds a 1500 m × 2 m block (z02_long_block), where parry's f32 GJK reported
+/// ≥ 0.05 m for a footprint corner 1.9 cm inside it and the verifying checker used to
+/// panic: the independent distance judges such disagreements, and the pre-test's verdict —
+/// a collision — stands.
+#[test]
+fn the_verifying_checker_judges_where_parry_is_wrong_on_a_1500_m_block() {
+    let (queries, _) =
+        verified_queries_near_everything(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/hard"), 7);
+    assert!(queries > 100_000, "{queries} queries");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/hard/z02_long_block.ron"
+    );
+    let mut problem = crate::world::World::load(path).unwrap().problem_at_start();
+    problem.safety_radius = 0.9;
+    let s = State {
+        x: 87.93633827320167,
+        y: -0.5438946217368432,
+        heading: 1.483673261052303,
+        speed: 0.0,
+    };
+    assert_eq!(
+        Checker::all(&problem).verifying().hit(&s),
+        Some(Hit::Obstacle(0))
     );
 }
 
