@@ -7,6 +7,7 @@ use std::collections::HashMap;
 use super::ImportError;
 use super::cr_model::{CrShape, Imported, Lanelet, Options, Position, Problem, Scenario};
 use super::cr_obstacles::{self, mid_angle, shape_centre, state_point};
+use super::cr_origin::{Origin, Origins};
 use super::emit::{self, LaneOut, WorldOut, r4};
 use crate::geometry::{self, P, V};
 use crate::planning::params::PlannerConfig;
@@ -434,13 +435,30 @@ pub(crate) fn build(
         }
     }
     let mut roads: Vec<Vec<P>> = Vec::new();
-    for l in &lanes {
+    let mut road_origins = Vec::new();
+    for (l, src) in lanes.iter().zip(&sc.lanelets) {
         for q in l.quads() {
             roads.extend(pieces(&q));
         }
+        road_origins.resize_with(roads.len(), || Origin {
+            at: src.at,
+            what: format!("lanelet {}", src.id),
+        });
     }
     let lanes_out = lanes_of(&lanes, &mut notes);
-    let obstacles = cr_obstacles::convert(sc, t0, &mut notes);
+    let (obstacles, obstacle_origins) = cr_obstacles::convert(sc, t0, &mut notes);
+    let origins = Origins {
+        start: Origin {
+            at: pp.initial.at,
+            what: format!("planningProblem {}: initialState", pp.id),
+        },
+        destination: Origin {
+            at: pp.goals[0].at,
+            what: format!("planningProblem {}: goalState", pp.id),
+        },
+        obstacles: obstacle_origins,
+        roads: road_origins,
+    };
 
     let start = rear_axle(c0, h0, &ego);
     let dest = match g.heading {
@@ -535,12 +553,8 @@ pub(crate) fn build(
         curb_margin,
     };
     let ron = emit::ron(&out);
-    let world = World::from_ron_named(&ron, &format!("<imported {file}>")).map_err(|e| {
-        ImportError::World {
-            file: file.into(),
-            cause: Box::new(e),
-        }
-    })?;
+    let world = World::from_ron_named(&ron, &format!("<imported {file}>"))
+        .map_err(|e| origins.world_error(file, e))?;
     Ok(Imported { ron, world, notes })
 }
 

@@ -49,9 +49,14 @@ pub(crate) enum Position {
     Lanelets(Vec<String>),
 }
 
+/// Where an element starts in the scenario file: (line, column), from 1.
+pub(crate) type At = (u32, u32);
+
 /// One state of an obstacle or of the planning problem (only the fields prrtc uses).
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct State {
+    /// Where the state's element is.
+    pub at: At,
     pub position: Option<Position>,
     /// Orientation [rad] (interval midpoint when given as an interval).
     pub orientation: Option<(f64, f64)>,
@@ -64,6 +69,8 @@ pub(crate) struct State {
 /// A lanelet: left and right bound in the driving direction.
 #[derive(Debug, Clone)]
 pub(crate) struct Lanelet {
+    /// Where the `<lanelet>` element is.
+    pub at: At,
     pub id: String,
     pub left: Vec<P>,
     pub right: Vec<P>,
@@ -84,6 +91,8 @@ pub(crate) enum Role {
 /// An obstacle.
 #[derive(Debug, Clone)]
 pub(crate) struct Obstacle {
+    /// Where the obstacle's element is.
+    pub at: At,
     pub id: String,
     pub role: Role,
     /// The CommonRoad obstacle type (`car`, `parkedVehicle`, `building`, ...).

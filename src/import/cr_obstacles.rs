@@ -3,6 +3,7 @@
 //! environment obstacles (buildings, ...) as blocks.
 
 use super::cr_model::{CrShape, Obstacle, Position, Role, Scenario, State};
+use super::cr_origin::Origin;
 use super::cr_polygon;
 use super::emit::r4;
 use crate::geometry::{self, P, V};
@@ -99,9 +100,15 @@ fn kinds(s: &CrShape) -> Vec<ObstacleKind> {
         .collect()
 }
 
-/// The obstacles of `sc` on the world clock whose t = 0 is time step `t0` of the scenario.
-pub(crate) fn convert(sc: &Scenario, t0: f64, notes: &mut Vec<String>) -> Vec<ObstacleSpec> {
+/// The obstacles of `sc` on the world clock whose t = 0 is time step `t0` of the scenario,
+/// each with the scenario element it came from.
+pub(crate) fn convert(
+    sc: &Scenario,
+    t0: f64,
+    notes: &mut Vec<String>,
+) -> (Vec<ObstacleSpec>, Vec<Origin>) {
     let mut out = Vec::new();
+    let mut origins = Vec::new();
     for o in &sc.obstacles {
         let base = format!(
             "{}-{}",
@@ -141,9 +148,13 @@ pub(crate) fn convert(sc: &Scenario, t0: f64, notes: &mut Vec<String>) -> Vec<Ob
                 appear_at,
                 vanish_at,
             });
+            origins.push(Origin {
+                at: o.at,
+                what: format!("obstacle {}", o.id),
+            });
         }
     }
-    out
+    (out, origins)
 }
 
 fn initial_pose(o: &Obstacle) -> Pose {

@@ -232,6 +232,7 @@ fn bound(cx: &Ctx<'_>, el: El<'_>) -> Result<Vec<P>, ImportError> {
 
 fn lanelet(cx: &Ctx<'_>, el: El<'_>) -> Result<Lanelet, ImportError> {
     let mut l = Lanelet {
+        at: cx.at(el),
         id: int_attr(cx, el, "id")?,
         left: Vec::new(),
         right: Vec::new(),
@@ -323,6 +324,7 @@ fn shapes(cx: &Ctx<'_>, el: El<'_>) -> Result<Vec<CrShape>, ImportError> {
 /// (acceleration, yaw rate, slip angle, ...) are skipped (documented).
 fn state(cx: &Ctx<'_>, el: El<'_>) -> Result<State, ImportError> {
     let mut s = State {
+        at: cx.at(el),
         position: None,
         orientation: None,
         time: None,
@@ -372,6 +374,7 @@ fn state(cx: &Ctx<'_>, el: El<'_>) -> Result<State, ImportError> {
 fn obstacle(cx: &Ctx<'_>, el: El<'_>, role: Role) -> Result<Obstacle, ImportError> {
     let id = int_attr(cx, el, "id")?;
     let mut o = Obstacle {
+        at: cx.at(el),
         id: id.clone(),
         role,
         kind: String::new(),

@@ -9,6 +9,7 @@ pub mod commonroad;
 mod cr_build;
 mod cr_model;
 mod cr_obstacles;
+mod cr_origin;
 mod cr_parse;
 mod cr_polygon;
 mod emit;

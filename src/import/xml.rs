@@ -20,13 +20,19 @@ pub(crate) type El<'a> = Node<'a, 'a>;
 impl<'a> Ctx<'a> {
     /// A located error at `node`.
     pub fn err(&self, node: El<'_>, message: impl Into<String>) -> ImportError {
-        let pos = self.doc.text_pos_at(node.range().start);
+        let (line, col) = self.at(node);
         ImportError::Located {
             file: self.file.into(),
-            line: pos.row,
-            col: pos.col,
+            line,
+            col,
             message: message.into(),
         }
+    }
+
+    /// Where `node` starts: (line, column), from 1.
+    pub fn at(&self, node: El<'_>) -> (u32, u32) {
+        let pos = self.doc.text_pos_at(node.range().start);
+        (pos.row, pos.col)
     }
 
     /// The error of an element that the format does not allow at this place.
