@@ -355,26 +355,26 @@ fn bad_scenarios_are_refused_with_located_errors() {
         e.contains("no planning problem 999; the file has: 300"),
         "{e}"
     );
-    // a parked car on the start: the imported world does not load, and says why — at the
-    // scenario's element the failing field came from (the generated RON is never written)
-    let e = import_text(&edited("<x>50.0</x>", "<x>15.0</x>"))
-        .map(|_| ())
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.starts_with("bad.xml:269:5: planningProblem 300: initialState: the imported world does not load: start"),
-        "{e}"
-    );
-    // a goal off the roads: at the goal state
-    let e = import_text(&edited("<x>95.0</x>", "<x>9500.0</x>"))
-        .map(|_| ())
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.starts_with("bad.xml:292:5: planningProblem 300: goalState: the imported world does not load: destination"),
-        "{e}"
-    );
-    assert!(!e.contains("<imported"), "{e}");
+    // the imported world does not load, and says why — at the scenario's element the
+    // failing field came from (the generated RON is never written): a parked car on the
+    // start, a goal off the roads
+    for (from, to, want) in [
+        (
+            "<x>50.0</x>",
+            "<x>15.0</x>",
+            "bad.xml:269:5: planningProblem 300: initialState: the imported world does not load: start",
+        ),
+        (
+            "<x>95.0</x>",
+            "<x>9500.0</x>",
+            "bad.xml:292:5: planningProblem 300: goalState: the imported world does not load: destination",
+        ),
+    ] {
+        let e = import_text(&edited(from, to)).map(|_| ()).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.starts_with(want), "{msg}\nwanted: {want}");
+        assert!(!msg.contains("<imported"), "{msg}");
+    }
 }
 
 /// Exit codes: 2 for a bad scenario, 3 for an output that cannot be written; nothing is
