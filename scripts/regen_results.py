@@ -127,7 +127,10 @@ The paper-method benchmark (`scripts/prrtc_table.py --runs {runs}`): hindered = 
 iterations ≥ 1.5 × prrtc's obstacle-free first tree; means with seeded bootstrap 95 %
 intervals; targets H (hindered: prrtc ≤ 0.5 × pRRT, intervals disjoint), A (every world:
 prrtc ≤ 1.3 × pRRT, success ≥ pRRT's), T (hindered: prrtc's median plan time ≤ pRRT's).
-The `scan_*` worlds are `comparison.ron` with the stopped car moved (24 placements).
+The `scan_*` worlds are `comparison.ron` with the stopped car moved (24 placements). The
+`median ms` column and so T are wall-clock medians: they vary with the machine and its load
+(two runs on one machine can differ by a few worlds); every other column is the same on
+every machine.
 
 {ppm}"""
 

@@ -5,6 +5,7 @@ use std::path::Path;
 use crate::episode::{EpisodeConfig, EpisodeResult, run_episode};
 use crate::geometry::P;
 use crate::io::atomic::write_atomic;
+use crate::planning::params::Smoothing;
 use crate::planning::validity::{Checker, Hit};
 use crate::planning::{self, Problem};
 use crate::render::incident::{IncidentMark, contact_point, footprint};
@@ -196,15 +197,23 @@ pub fn write_all(worlds_dir: &Path, out: &Path) -> Result<Vec<Figure>, FigureErr
     ));
     sc.footprints(&footprints(w, &r, 2.0), "ego every 2 s", "#43a047");
     sc.trajectory(&traj, w.spec.ego.max_speed, "tracked trajectory");
+    // the smoothing the world asks for (the default is not the paper's Bezier curves)
+    let (legend, how) = match w.spec.planner.smoothing {
+        Smoothing::ContinuousCurvature => (
+            "smoothed path (shortcuts + continuous curvature)",
+            "shortcut and smoothed to continuous curvature",
+        ),
+        Smoothing::Bezier => ("smoothed (Bezier) path", "smoothed with Bezier curves"),
+    };
     if let Some(first) = r.references.first() {
-        sc.planned_path(first, "smoothed (Bezier) path", PATH_COLOUR, 0.06);
+        sc.planned_path(first, legend, PATH_COLOUR, 0.06);
     }
     save(
         "fig4c_final.svg",
         sc.to_svg(),
         format!(
             "Fig. 4(c): the final path, the tree paths joined at the intermediate goal and \
-             smoothed with Bezier curves, and the trajectory the Stanley + MPC tracker drove in \
+             {how}, and the trajectory the Stanley + MPC tracker drove in \
              the rapier simulation (coloured by speed; the ego footprint every 2 s). \
              Cross-track error max {:.2} m, min clearance {:.2} m, {} in {:.1} s.",
             r.summary.cross_track_error_max_m,
