@@ -85,6 +85,10 @@ def main():
             if p["success_rate"] == 0 and q["success_rate"] == 0:
                 print(f"| `{name}` | — | no solution | no solution | | | | 0 / 0 | | | | |")
                 continue
+            # a mean over solved runs is null without any (then nan: no target holds)
+            for r in (p, q):
+                if r["mean_iterations"] is None:
+                    r["mean_iterations"] = float("nan")
             ratio = q["mean_iterations"] / p["mean_iterations"] if p["mean_iterations"] else float("nan")
             pc, qc = p.get("mean_iterations_ci95"), q.get("mean_iterations_ci95")
             disjoint = pc is not None and qc is not None and (qc[1] < pc[0] or pc[1] < qc[0])

@@ -15,9 +15,14 @@ pub fn load(path: &Path) -> anyhow::Result<World> {
 
 /// Resolves `--planner NAME` through the planner registry.
 pub fn planner_spec(name: &str) -> anyhow::Result<PlannerSpec> {
+    planner_spec_for("--planner", name)
+}
+
+/// [`planner_spec`] for the option `flag` (e.g. `--planners`, which lists several).
+pub fn planner_spec_for(flag: &str, name: &str) -> anyhow::Result<PlannerSpec> {
     Registry::builtin()
         .resolve(name)
-        .map_err(|e| BadInput(format!("--planner: {e}")).into())
+        .map_err(|e| BadInput(format!("{flag}: {e}")).into())
 }
 
 /// `--safety-radius` (default: the world's): finite, at least half the ego width, at most

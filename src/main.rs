@@ -7,7 +7,7 @@ mod import_cmd;
 mod progress;
 mod run_cmd;
 
-use cli::{disturbance, load, planner_spec, safety_radius};
+use cli::{disturbance, load, planner_spec, planner_spec_for, safety_radius};
 use exit::{BadInput, EXIT_CODES, errln, out, outln, svg_name};
 use prrtc::io::text::plain_name;
 
@@ -435,8 +435,12 @@ fn compare(
     (ompl_log, plot): (Option<&Path>, Option<&Path>),
     closed_loop: Option<(&str, usize)>,
 ) -> anyhow::Result<ExitCode> {
-    if runs == 0 {
-        return Err(BadInput("--runs: must be at least 1".into()).into());
+    let max = prrtc::study::manifest::MAX_SEEDS;
+    if runs == 0 || runs > max {
+        return Err(BadInput(format!(
+            "--runs {runs}: must be in 1..={max} (one seed per run)"
+        ))
+        .into());
     }
     if let Some(p) = plot {
         svg_name(p)?;
@@ -444,7 +448,7 @@ fn compare(
     let mut w = load(world)?;
     let specs = planners
         .split(',')
-        .map(|s| planner_spec(s.trim()))
+        .map(|s| planner_spec_for("--planners", s.trim()))
         .collect::<anyhow::Result<Vec<_>>>()?;
     for (i, s) in specs.iter().enumerate() {
         if specs[..i].iter().any(|t| t.name() == s.name()) {

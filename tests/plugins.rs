@@ -126,8 +126,8 @@ fn an_external_planner_plans_drives_compares_and_runs_a_study() {
     let c = prrtc::study::compare::compare(&w, &w.problem_at_start(), &planners, 3);
     assert_eq!(c.planners[0].planner, "straight-line");
     assert_eq!(c.planners[0].success_rate, 1.0);
-    assert_eq!(c.planners[0].mean_iterations, 1.0);
-    assert!(c.planners[1].mean_iterations > 1.0);
+    assert_eq!(c.planners[0].mean_iterations, Some(1.0));
+    assert!(c.planners[1].mean_iterations.unwrap() > 1.0);
 
     // a study
     let dir = std::env::temp_dir().join(format!("prrtc-plugin-study-{}", std::process::id()));

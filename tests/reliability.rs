@@ -350,16 +350,25 @@ fn failed_output_write_leaves_previous_results_intact() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// `compare` refuses zero runs and a planner listed twice as bad input (exit 2, a message on
-/// stderr), instead of printing an empty or doubled table.
+/// `compare` refuses zero runs, more runs than a study's seeds, a planner listed twice and an
+/// empty planner name as bad input (exit 2, a message on stderr naming `--planners`),
+/// instead of printing an empty or doubled table or running for days.
 #[test]
 fn compare_refuses_zero_runs_and_repeated_planners() {
     let world = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
     for (args, want) in [
-        (vec!["--runs", "0"], "--runs: must be at least 1"),
+        (vec!["--runs", "0"], "--runs 0: must be in 1..=1000000"),
+        (
+            vec!["--runs", "100000000"],
+            "--runs 100000000: must be in 1..=1000000",
+        ),
         (
             vec!["--runs", "1", "--planners", "prrt,rrt,prrt"],
             "--planners: prrt is listed twice",
+        ),
+        (
+            vec!["--runs", "1", "--planners", "prrt,"],
+            "--planners: unknown planner \"\"",
         ),
     ] {
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_prrtc"))

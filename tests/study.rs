@@ -495,6 +495,36 @@ fn closed_loop_comparison_counts_episodes() {
     assert!(cl.table().contains("prrtc"));
 }
 
+/// Without a solved run, the means over solved runs are `null` in the JSON and "—" in the
+/// table (they were 0.0, which reads as a 0 m path); the mean over all runs is still there.
+#[test]
+fn compare_without_a_solved_run_has_no_means_over_solved_runs() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/narrow_passage_no_path.ron"
+    );
+    let w = World::load(path).unwrap();
+    let c =
+        prrtc::study::compare::compare(&w, &w.problem_at_start(), &[PlannerKind::Prrt.into()], 2);
+    let r = &c.planners[0];
+    assert_eq!(r.success_rate, 0.0);
+    assert_eq!((r.mean_iterations, r.median_iterations), (None, None));
+    assert_eq!((r.mean_path_length_m, r.mean_iterations_ci95), (None, None));
+    assert!(r.mean_iterations_all > 0.0);
+    let json = serde_json::to_value(&c).unwrap();
+    assert!(
+        json["planners"][0]["mean_path_length_m"].is_null(),
+        "{json}"
+    );
+    let row = c
+        .table()
+        .lines()
+        .find(|l| l.starts_with("prrt "))
+        .unwrap()
+        .to_string();
+    assert_eq!(row.matches('—').count(), 4, "{row}");
+}
+
 #[test]
 fn compare_rows_agree_with_their_runs_and_split_prrtc_iterations() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
@@ -510,7 +540,11 @@ fn compare_rows_agree_with_their_runs_and_split_prrtc_iterations() {
             .collect();
         assert_eq!(row.success_rate, solved.len() as f64 / 12.0);
         let mean = solved.iter().sum::<f64>() / solved.len() as f64;
-        assert!((row.mean_iterations - mean).abs() < 1e-9, "{}", row.planner);
+        assert!(
+            (row.mean_iterations.unwrap() - mean).abs() < 1e-9,
+            "{}",
+            row.planner
+        );
         // the bootstrap interval brackets the mean and lies within the runs' range
         let [lo, hi] = row.mean_iterations_ci95.unwrap();
         let (min, max) = solved
@@ -522,7 +556,7 @@ fn compare_rows_agree_with_their_runs_and_split_prrtc_iterations() {
         );
     }
     // hindered ⇔ pRRT ≥ 1.5 × pRRT-Connect's obstacle-free first tree
-    let expect = c.planners[0].mean_iterations
+    let expect = c.planners[0].mean_iterations.unwrap()
         >= prrtc::study::compare::HINDERED_FACTOR * c.planners[1].mean_initial_iterations.unwrap();
     assert_eq!(c.hindered, Some(expect));
     assert!(c.table().contains(if expect {
@@ -542,11 +576,12 @@ fn compare_rows_agree_with_their_runs_and_split_prrtc_iterations() {
     let hindered = ours
         .hindered_rate
         .expect("prrtc reports how often it was hindered");
-    assert!(first > 0.0 && first <= ours.mean_iterations);
+    let mean = ours.mean_iterations.unwrap();
+    assert!(first > 0.0 && first <= mean);
     assert!((0.0..=1.0).contains(&hindered));
     // when no run was hindered, the first tree is all there is
     if hindered == 0.0 {
-        assert_eq!(first, ours.mean_iterations);
+        assert_eq!(first, mean);
     }
     let table = c.table();
     assert!(table.contains("prrtc: ") && table.contains("obstacle-free first tree"));

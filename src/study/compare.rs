@@ -14,19 +14,20 @@ pub struct CompareRow {
     pub planner: String,
     /// Fraction of runs that returned `Solved`.
     pub success_rate: f64,
-    /// Mean sampling iterations over the solved runs (the paper's "average iterations").
-    pub mean_iterations: f64,
+    /// Mean sampling iterations over the solved runs (the paper's "average iterations");
+    /// `null` without solved runs.
+    pub mean_iterations: Option<f64>,
     /// 95 % confidence interval of `mean_iterations` ([`crate::stats::bootstrap_mean_ci95`],
     /// seeded); `null` without solved runs.
     pub mean_iterations_ci95: Option<[f64; 2]>,
-    /// Median sampling iterations over the solved runs.
-    pub median_iterations: f64,
+    /// Median sampling iterations over the solved runs; `null` without solved runs.
+    pub median_iterations: Option<f64>,
     /// Mean sampling iterations over all runs, failed ones included (at their budget use).
     pub mean_iterations_all: f64,
     /// Median planning wall time over all runs [ms].
     pub median_planning_time_ms: f64,
-    /// Mean smoothed path length over the solved runs [m].
-    pub mean_path_length_m: f64,
+    /// Mean smoothed path length over the solved runs [m]; `null` without solved runs.
+    pub mean_path_length_m: Option<f64>,
     /// pRRT-Connect only (else `null`): mean iterations of its first, obstacle-free pRRT
     /// tree, over the solved runs whose first tree reached the destination (a run solved
     /// only by the all-obstacles fallback after the first tree failed is left out) — the
@@ -130,12 +131,12 @@ pub fn compare_with_runs(
                 } else {
                     ok as f64 / runs as f64
                 },
-                mean_iterations: mean(&iters_ok),
+                mean_iterations: (ok > 0).then(|| mean(&iters_ok)),
                 mean_iterations_ci95: crate::stats::bootstrap_mean_ci95(&iters_ok),
-                median_iterations: median(&mut iters_ok.clone()),
+                median_iterations: (ok > 0).then(|| median(&mut iters_ok.clone())),
                 mean_iterations_all: mean(&iters_all),
                 median_planning_time_ms: median(&mut times),
-                mean_path_length_m: mean(&lengths),
+                mean_path_length_m: (ok > 0).then(|| mean(&lengths)),
                 mean_initial_iterations: (!initial.is_empty()).then(|| mean(&initial)),
                 hindered_rate: (!initial.is_empty())
                     .then(|| hindered as f64 / initial.len() as f64),
@@ -161,7 +162,7 @@ impl Comparison {
     fn classify(&self) -> Option<bool> {
         let prrt = self.row("prrt")?;
         let first = self.row("prrtc")?.mean_initial_iterations?;
-        (prrt.success_rate > 0.0).then_some(prrt.mean_iterations >= HINDERED_FACTOR * first)
+        Some(prrt.mean_iterations? >= HINDERED_FACTOR * first)
     }
 
     /// A plain-text table.
@@ -180,20 +181,23 @@ impl Comparison {
             "med_ms",
             "length_m"
         );
+        // a value over the solved runs; "—" without any
+        let or_dash =
+            |v: Option<f64>, digits: usize| v.map_or("—".into(), |x| format!("{x:.digits$}"));
         for r in &self.planners {
             let ci = r
                 .mean_iterations_ci95
                 .map_or("—".to_string(), |[lo, hi]| format!("[{lo:.1}, {hi:.1}]"));
             s.push_str(&format!(
-                "{:<12} {:>7.0}% {:>10.1} {:>17} {:>10.1} {:>10.1} {:>10.3} {:>10.2}\n",
+                "{:<12} {:>7.0}% {:>10} {:>17} {:>10} {:>10.1} {:>10.3} {:>10}\n",
                 r.planner,
                 r.success_rate * 100.0,
-                r.mean_iterations,
+                or_dash(r.mean_iterations, 1),
                 ci,
-                r.median_iterations,
+                or_dash(r.median_iterations, 1),
                 r.mean_iterations_all,
                 r.median_planning_time_ms,
-                r.mean_path_length_m
+                or_dash(r.mean_path_length_m, 2)
             ));
         }
         for r in &self.planners {
@@ -212,10 +216,10 @@ impl Comparison {
             s.push_str(&format!(
                 "{}: prrt {:.1} {} {HINDERED_FACTOR} × prrtc's first tree {:.1}; prrtc / prrt = {:.2}\n",
                 if h { "hindered" } else { "not hindered" },
-                p.mean_iterations,
+                p.mean_iterations.unwrap_or(f64::NAN),
                 if h { "≥" } else { "<" },
                 first,
-                c.mean_iterations / p.mean_iterations
+                c.mean_iterations.unwrap_or(f64::NAN) / p.mean_iterations.unwrap_or(f64::NAN)
             ));
         }
         s
