@@ -259,3 +259,21 @@ fn a_start_on_the_curb_margin_or_at_r_s_equal_w_half_is_no_escape() {
     };
     assert_eq!(run_episode(&w, &cfg).summary.escape_plans, 0);
 }
+
+/// Every outcome an episode can end with may be expected by a world (`invalid_start` was
+/// refused: the loader's list lacked it).
+#[test]
+fn every_outcome_can_be_expected() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/open_field.ron");
+    let text = std::fs::read_to_string(path).unwrap();
+    let from = "expect: (outcome: \"reached\",";
+    assert!(text.contains(from));
+    for o in Outcome::ALL {
+        let t = text.replace(from, &format!("expect: (outcome: {:?},", o.name()));
+        let w = World::from_ron_str(&t).unwrap_or_else(|e| panic!("{}: {e}", o.name()));
+        assert_eq!(w.spec.expect.unwrap().outcome.as_deref(), Some(o.name()));
+    }
+    let bad = text.replace(from, "expect: (outcome: \"crashed\",");
+    let e = World::from_ron_str(&bad).unwrap_err().to_string();
+    assert!(e.contains("invalid_start") && e.contains("crashed"), "{e}");
+}

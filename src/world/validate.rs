@@ -598,13 +598,15 @@ pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
     if let Some(x) = &w.expect {
         c.field("expect", |c| {
             if let Some(o) = &x.outcome {
-                const OUTCOMES: [&str; 6] = [
+                // every `episode::Outcome::name` (a test there checks the two agree)
+                const OUTCOMES: [&str; 7] = [
                     "reached",
                     "collision",
                     "pothole",
                     "off_road",
                     "timeout",
                     "no_path",
+                    "invalid_start",
                 ];
                 if !OUTCOMES.contains(&o.as_str()) {
                     c.fail_at("outcome", format!("must be one of {OUTCOMES:?}, got {o:?}"));
