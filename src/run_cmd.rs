@@ -146,7 +146,7 @@ fn summary_line(s: &Summary) -> String {
         s.cross_track_error_max_m,
         s.cross_track_error_rms_m,
         s.min_clearance()
-            .map_or("none (no obstacle in range)".into(), |c| format!(
+            .map_or("none (no obstacle in the world)".into(), |c| format!(
                 "{c:.2} m"
             )),
         s.incidents.len(),

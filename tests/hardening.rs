@@ -747,7 +747,7 @@ fn json_results_flag_a_wall_time_budget_as_machine_dependent() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// With no obstacle ever in range, min clearance is "none": `null` in the JSON, "none" in
+/// With no obstacle ever in the world, min clearance is "none": `null` in the JSON, "none" in
 /// the text (it used to print −1.00 m), and a `min_clearance` expectation holds (the
 /// clearance is unbounded) instead of failing against the sentinel.
 #[test]

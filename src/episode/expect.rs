@@ -39,10 +39,10 @@ pub fn check_expectations(world: &World, s: &Summary) -> Vec<ExpectationResult> 
     if let Some(m) = x.min_clearance {
         out.push(ExpectationResult {
             expectation: format!("min_clearance_m >= {m}"),
-            // no obstacle ever in range: the clearance is unbounded, so the bound holds
+            // no obstacle ever in the world: the clearance is unbounded, so the bound holds
             measured: s
                 .min_clearance()
-                .map_or("none (no obstacle in range)".into(), |c| format!("{c:.3}")),
+                .map_or("none (no obstacle in the world)".into(), |c| format!("{c:.3}")),
             pass: s.min_clearance().is_none_or(|c| c >= m),
         });
     }

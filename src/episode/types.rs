@@ -205,7 +205,8 @@ fn clearance_or_null<S: serde::Serializer>(c: &f64, s: S) -> Result<S::Ok, S::Er
 }
 
 impl Summary {
-    /// The smallest clearance [m], `None` when no obstacle was ever in range.
+    /// The smallest clearance [m], `None` when no obstacle was ever in the world (it is
+    /// measured to every obstacle the simulation holds, sensed or not).
     pub fn min_clearance(&self) -> Option<f64> {
         (self.min_clearance_m >= 0.0).then_some(self.min_clearance_m)
     }
@@ -242,7 +243,7 @@ pub struct Summary {
     /// RMS heading error over the rows of `trajectory.csv` [rad].
     pub heading_error_rms_rad: f64,
     /// Smallest footprint clearance to any obstacle over the episode [m]; −1 when no
-    /// obstacle was ever in range (read it with [`Summary::min_clearance`]). `summary.json`
+    /// obstacle was ever in the world (read it with [`Summary::min_clearance`]). `summary.json`
     /// writes that case as `null`.
     #[serde(serialize_with = "clearance_or_null")]
     pub min_clearance_m: f64,

@@ -238,7 +238,7 @@ pub struct EpisodeRow {
     pub heading_error_max_rad: f64,
     /// RMS heading error [rad].
     pub heading_error_rms_rad: f64,
-    /// Smallest footprint clearance [m] (−1 when nothing was ever in range).
+    /// Smallest footprint clearance [m] (−1 when no obstacle was ever in the world).
     pub min_clearance_m: f64,
     /// Number of incidents rapier reported.
     pub incidents: usize,

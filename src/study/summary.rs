@@ -140,7 +140,7 @@ pub fn summarize(m: &Manifest, rows: &[EpisodeRow]) -> Vec<SummaryRow> {
             xmax.retain(|x| x.is_finite());
             xmax.sort_by(f64::total_cmp);
             let pct = |q: f64| (!xmax.is_empty()).then(|| percentile(&xmax, q));
-            // −1: nothing was ever in range
+            // −1: no obstacle was ever in the world
             let clear: Vec<f64> = g
                 .iter()
                 .map(|r| r.min_clearance_m)
