@@ -54,12 +54,13 @@ enum Cmd {
     Plan {
         /// World file.
         world: PathBuf,
-        /// Planner: rrt, prrt, rrt-connect, prrtc or hybrid-astar.
-        #[arg(long, default_value = "prrtc")]
-        planner: String,
-        /// Random seed.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
+        /// Planner: rrt, prrt, rrt-connect, prrtc or hybrid-astar (default: the world's,
+        /// prrtc unless it says otherwise, as for `run`).
+        #[arg(long)]
+        planner: Option<String>,
+        /// Random seed (default: the world's `sim.seed`, 0 unless it says otherwise).
+        #[arg(long)]
+        seed: Option<u64>,
         /// Safety radius r_s from the ego centre line [m] (default: the world's, else the ego width).
         #[arg(long)]
         safety_radius: Option<f64>,
@@ -245,7 +246,7 @@ fn main() -> ExitCode {
             json,
         } => plan(
             &world,
-            &planner,
+            planner.as_deref(),
             seed,
             safety_radius,
             output.as_deref(),
@@ -347,8 +348,8 @@ fn render(world: &Path, output: &Path) -> anyhow::Result<ExitCode> {
 
 fn plan(
     world: &Path,
-    planner: &str,
-    seed: u64,
+    planner: Option<&str>,
+    seed: Option<u64>,
     r: Option<f64>,
     output: Option<&Path>,
     json: bool,
@@ -357,7 +358,11 @@ fn plan(
         svg_name(out)?;
     }
     let w = load(world)?;
-    let kind = planner_spec(planner)?;
+    let kind = match planner {
+        Some(p) => planner_spec(p)?,
+        None => w.spec.planner.algorithm.into(),
+    };
+    let seed = seed.unwrap_or(w.spec.sim.seed);
     let mut problem = w.problem_at_start();
     problem.safety_radius = safety_radius(&w, r)?;
     let sol = planning::plan(&kind, &problem, seed);
@@ -375,6 +380,8 @@ fn plan(
     if json {
         let v = serde_json::json!({
             "planner": kind.name(),
+            "seed": seed,
+            "safety_radius_m": problem.safety_radius,
             "status": sol.status.name(),
             // a wall-time budget ends the plan when the clock says: not reproducible
             "machine_dependent": w.spec.planner.max_time_ms.is_some(),

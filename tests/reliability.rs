@@ -457,3 +457,42 @@ fn output_failures_svg_names_and_check_json() {
     );
     assert!(stderr.contains("bad_expected_outcome.ron:7:23"), "{stderr}");
 }
+
+/// `plan` takes its planner and seed from the world when the command line does not, as
+/// `run` does (it used prrtc and seed 0 whatever the world said), and its JSON names both.
+#[test]
+fn plan_defaults_to_the_worlds_planner_and_seed() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
+    let text = std::fs::read_to_string(path).unwrap();
+    let from = "    sensing: (";
+    assert!(text.contains(from));
+    let edited = text.replacen(
+        from,
+        "    planner: (algorithm: Rrt),\n    sim: (seed: 5),\n    sensing: (",
+        1,
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let world = dir.path().join("w.ron");
+    std::fs::write(&world, edited).unwrap();
+    let json = |extra: &[&str]| -> serde_json::Value {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_prrtc"))
+            .arg("plan")
+            .arg(&world)
+            .arg("--json")
+            .args(extra)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(0), "{extra:?}");
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let v = json(&[]);
+    assert_eq!(
+        (v["planner"].as_str(), v["seed"].as_u64()),
+        (Some("rrt"), Some(5))
+    );
+    let v = json(&["--planner", "prrt", "--seed", "2"]);
+    assert_eq!(
+        (v["planner"].as_str(), v["seed"].as_u64()),
+        (Some("prrt"), Some(2))
+    );
+}

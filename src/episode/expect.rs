@@ -42,7 +42,9 @@ pub fn check_expectations(world: &World, s: &Summary) -> Vec<ExpectationResult> 
             // no obstacle ever in the world: the clearance is unbounded, so the bound holds
             measured: s
                 .min_clearance()
-                .map_or("none (no obstacle in the world)".into(), |c| format!("{c:.3}")),
+                .map_or("none (no obstacle in the world)".into(), |c| {
+                    format!("{c:.3}")
+                }),
             pass: s.min_clearance().is_none_or(|c| c >= m),
         });
     }
