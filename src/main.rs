@@ -147,11 +147,11 @@ enum Cmd {
         #[arg(long)]
         closed_loop: bool,
         /// Closed loop: disturbance preset world, none, light or heavy.
-        #[arg(long, default_value = "world")]
+        #[arg(long, default_value = "world", requires = "closed_loop")]
         disturbance: String,
         /// Closed loop: worker threads (default: all cores); capped at the episodes and at
         /// 4 x the available cores.
-        #[arg(long, default_value_t = 0)]
+        #[arg(long, default_value_t = 0, requires = "closed_loop")]
         jobs: usize,
     },
     /// Import a scenario of another format as a world (docs/commonroad.md).

@@ -370,6 +370,12 @@ fn compare_refuses_zero_runs_and_repeated_planners() {
             vec!["--runs", "1", "--planners", "prrt,"],
             "--planners: unknown planner \"\"",
         ),
+        // closed-loop options without --closed-loop were ignored
+        (
+            vec!["--runs", "1", "--disturbance", "heavy"],
+            "--closed-loop",
+        ),
+        (vec!["--runs", "1", "--jobs", "2"], "--closed-loop"),
     ] {
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_prrtc"))
             .arg("compare")

@@ -136,12 +136,21 @@ impl Checker {
     }
 }
 
+/// Longest simulation step accepted [s] (the paper's loop runs at 10 Hz: 0.1 s).
+const MAX_DT: f64 = 1.0;
+
 pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
     let mut c = Checker {
         problems: Vec::new(),
         path: Vec::new(),
         context: None,
     };
+    if w.name.as_deref().is_some_and(|n| n.trim().is_empty()) {
+        c.fail_at(
+            "name",
+            "must not be empty (leave it out for the file's name)".into(),
+        );
+    }
     // bounds
     let b = w.bounds;
     let bounds_ok = c.field("bounds", |c| {
@@ -564,6 +573,12 @@ pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
     c.field("sim", |c| {
         let s = w.sim;
         c.positive("dt", s.dt);
+        if s.dt > MAX_DT {
+            c.fail_at(
+                "dt",
+                format!("must be at most {MAX_DT} s (a physics step of the car), got {}", s.dt),
+            );
+        }
         c.positive("time_limit", s.time_limit);
         if s.time_limit.is_finite() && s.dt.is_finite() && s.dt > 0.0 && s.time_limit / s.dt > 1.0e6
         {
