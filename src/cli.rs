@@ -33,7 +33,8 @@ pub fn safety_radius(world: &World, r: Option<f64>) -> anyhow::Result<f64> {
     let max = prrtc::study::manifest::MAX_COORD;
     if !r.is_finite() || r < half || r > max {
         return Err(BadInput(format!(
-            "--safety-radius: must be a finite number of at least half the ego width ({half} m) and at most {max:e} m (the world's bound on r_s), got {r}"
+            "--safety-radius: must be a finite number of at least half the ego width ({half} m) and at most {max:e} m (the world's bound on r_s), got {}",
+            prrtc::world::show_number(r)
         ))
         .into());
     }

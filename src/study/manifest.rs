@@ -154,7 +154,8 @@ pub fn parse_radii(s: &str) -> Result<Vec<f64>, StudyError> {
     for v in &parts {
         if !v.is_finite() || v.abs() > MAX_COORD {
             return Err(bad(format!(
-                "{v} is not a finite number of magnitude at most {MAX_COORD:e} m (the world's bound on r_s)"
+                "{} is not a finite number of magnitude at most {MAX_COORD:e} m (the world's bound on r_s)",
+                crate::world::show_number(*v)
             )));
         }
     }
@@ -196,7 +197,8 @@ pub fn check_radii(radii: &[f64]) -> Result<(), StudyError> {
     }
     if let Some(r) = radii.iter().find(|r| !r.is_finite() || r.abs() > MAX_COORD) {
         return Err(StudyError::Input(format!(
-            "--radius: {r} is not a finite number of magnitude at most {MAX_COORD:e} m (the world's bound on r_s)"
+            "--radius: {} is not a finite number of magnitude at most {MAX_COORD:e} m (the world's bound on r_s)",
+            crate::world::show_number(*r)
         )));
     }
     let mut sorted = radii.to_vec();

@@ -34,7 +34,9 @@ pub const MAX_CURB_WORK: usize = 100_000_000;
 /// a side road ending just short of the main road), see `geometry::union_boundary_welded`.
 pub const ROAD_WELD: f64 = 0.05;
 
-pub use validate::{MAX_COORD, MAX_LANES, MAX_OBSTACLES, MAX_ROAD_PIECES, MAX_VERTICES};
+pub use validate::{
+    MAX_COORD, MAX_LANES, MAX_OBSTACLES, MAX_ROAD_PIECES, MAX_VERTICES, show_number,
+};
 
 /// Why a world could not be loaded.
 #[derive(Debug, thiserror::Error)]

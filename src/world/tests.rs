@@ -337,3 +337,13 @@ fn near_coincident_road_pieces_are_one_road() {
     // ... and drives in the second lane at the end
     assert!(sol.smoothed.last().is_some_and(|p| p.y > 0.5));
 }
+
+/// Numbers in messages: a 1e300 is not 301 digits.
+#[test]
+fn huge_numbers_are_shown_in_exponent_form() {
+    use super::show_number;
+    assert_eq!(show_number(1e300), "1e300");
+    assert_eq!(show_number(-2.5e16), "-2.5e16");
+    assert_eq!(show_number(12345678.5), "12345678.5");
+    assert_eq!(show_number(f64::NAN), "NaN");
+}

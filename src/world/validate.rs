@@ -64,7 +64,10 @@ impl Checker {
         if v.abs() > MAX_COORD {
             self.fail_at(
                 name,
-                format!("magnitude must be at most {MAX_COORD:e}, got {v}"),
+                format!(
+                    "magnitude must be at most {MAX_COORD:e}, got {}",
+                    show_number(v)
+                ),
             );
             return false;
         }
@@ -94,7 +97,8 @@ impl Checker {
     fn finite_here(&mut self, v: f64) -> bool {
         if !v.is_finite() || v.abs() > MAX_COORD {
             self.fail(format!(
-                "must be a finite number of magnitude at most {MAX_COORD:e}, got {v}"
+                "must be a finite number of magnitude at most {MAX_COORD:e}, got {}",
+                show_number(v)
             ));
             return false;
         }
@@ -133,6 +137,16 @@ impl Checker {
             return false;
         }
         true
+    }
+}
+
+/// `v` for a message: in exponent form from 10¹⁶ on (the plain form of 1e300 is 301
+/// digits), else as Rust prints it.
+pub fn show_number(v: f64) -> String {
+    if v.is_finite() && v.abs() >= 1e16 {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
     }
 }
 
