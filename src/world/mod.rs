@@ -161,6 +161,9 @@ impl World {
                 size: text.len() as u64,
             });
         }
+        // a UTF-8 byte-order mark (some editors write one) is not part of the text; ron
+        // would report "expected `(`" at 1:1
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let opts = ron::Options::default()
             .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
         let spec: WorldSpec = opts.from_str(text).map_err(|e| WorldError::Syntax {

@@ -347,3 +347,20 @@ fn huge_numbers_are_shown_in_exponent_form() {
     assert_eq!(show_number(12345678.5), "12345678.5");
     assert_eq!(show_number(f64::NAN), "NaN");
 }
+
+/// A file that starts with a UTF-8 byte-order mark loads like the same file without it, and
+/// its errors keep their lines.
+#[test]
+fn a_byte_order_mark_is_not_part_of_the_world() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
+    let text = std::fs::read_to_string(path).unwrap();
+    let plain = World::from_ron_str(&text).unwrap();
+    let bom = World::from_ron_str(&format!("\u{feff}{text}")).unwrap();
+    assert_eq!(format!("{:?}", plain.spec), format!("{:?}", bom.spec));
+    let bad = text.replacen("heading", "headng", 1);
+    let (a, b) = (
+        World::from_ron_str(&bad).unwrap_err().to_string(),
+        World::from_ron_str(&format!("\u{feff}{bad}")).unwrap_err().to_string(),
+    );
+    assert_eq!(a, b);
+}
