@@ -502,3 +502,40 @@ fn plan_defaults_to_the_worlds_planner_and_seed() {
         (Some("prrt"), Some(2))
     );
 }
+
+/// `study --out` naming a regular file says so (it said "File exists (os error 17)") and
+/// leaves the file alone, with the exit code of an output that cannot be written, as
+/// `run --out`.
+#[test]
+fn a_study_out_that_is_a_file_is_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("afile");
+    std::fs::write(&file, "kept").unwrap();
+    let world = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
+    for args in [
+        vec![
+            "study",
+            "safety-radius",
+            world,
+            "--radius",
+            "1.8",
+            "--seeds",
+            "1",
+            "--out",
+        ],
+        vec!["run", world, "--out"],
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_prrtc"))
+            .args(&args)
+            .arg(&file)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(3), "{args:?}: {err}");
+        assert!(
+            err.contains("exists and is not a directory"),
+            "{args:?}: {err}"
+        );
+        assert_eq!(std::fs::read_to_string(&file).unwrap(), "kept");
+    }
+}

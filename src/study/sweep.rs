@@ -222,6 +222,12 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
         disturbance: opts.disturbance,
         shard: opts.shard,
     };
+    if std::fs::symlink_metadata(&opts.out).is_ok_and(|m| !m.is_dir()) && !opts.out.is_dir() {
+        // as `run --out` says it (create_dir_all's "File exists" names no reason)
+        return Err(io_err(&opts.out)(std::io::Error::other(
+            "exists and is not a directory",
+        )));
+    }
     std::fs::create_dir_all(&opts.out).map_err(io_err(&opts.out))?;
     let csv_path = opts.out.join(EPISODES);
     match read_manifest(&opts.out)? {

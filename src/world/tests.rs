@@ -360,7 +360,9 @@ fn a_byte_order_mark_is_not_part_of_the_world() {
     let bad = text.replacen("heading", "headng", 1);
     let (a, b) = (
         World::from_ron_str(&bad).unwrap_err().to_string(),
-        World::from_ron_str(&format!("\u{feff}{bad}")).unwrap_err().to_string(),
+        World::from_ron_str(&format!("\u{feff}{bad}"))
+            .unwrap_err()
+            .to_string(),
     );
     assert_eq!(a, b);
 }
