@@ -466,6 +466,12 @@ fn an_empty_shard_runs_nothing_and_says_so() {
         "{stdout}"
     );
     assert!(stderr.contains("holds no episodes"), "{stderr}");
+    // its CSVs are headers alone (summary.csv was a 0-byte file)
+    for f in ["episodes.csv", "summary.csv"] {
+        let text = std::fs::read_to_string(std::path::Path::new(out_s).join(f)).unwrap();
+        assert_eq!(text.lines().count(), 1, "{f}: {text}");
+        assert!(text.starts_with("world,"), "{f}: {text}");
+    }
     // a bad-input refusal through the binary: exit 2, the reason on stderr
     let out = d.join("out2");
     let out_s = out.to_str().unwrap();

@@ -205,16 +205,24 @@ pub fn summarize(m: &Manifest, rows: &[EpisodeRow]) -> Vec<SummaryRow> {
         .collect()
 }
 
-/// `summary.csv` text.
+/// `summary.csv` text: the header, then one line per row (the header alone without rows,
+/// e.g. for an empty shard, as `episodes.csv` has).
 pub fn summary_csv(rows: &[SummaryRow]) -> String {
     let mut w = csv::Writer::from_writer(Vec::new());
-    for r in rows {
+    let dummy = [SummaryRow::default()];
+    for r in if rows.is_empty() { &dummy[..] } else { rows } {
         w.serialize(r).expect("serialising to memory");
     }
+    let text =
+        String::from_utf8(w.into_inner().expect("flushing to memory")).expect("CSV is UTF-8");
     if rows.is_empty() {
-        return String::new();
+        // the header line only (serde's CSV writer takes its header from a row)
+        return text
+            .lines()
+            .next()
+            .map_or(String::new(), |h| format!("{h}\n"));
     }
-    String::from_utf8(w.into_inner().expect("flushing to memory")).expect("CSV is UTF-8")
+    text
 }
 
 /// A zero-incident radius: (radius [m], episodes there, 95 % upper bound on the rate).
