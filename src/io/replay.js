@@ -162,10 +162,12 @@
     var pl = D.plans[pk];
     var plan = pk < 0 ? "-" : pk + " at " + pl.t.toFixed(dec) + " s" +
       (pl.status !== "solved" ? " " + pl.status : "") + (pl.cause ? " (" + pl.cause + ")" : "");
+    // a value that rounds to zero has no sign ("-0.00" reads as a measured negative)
+    function nosign(v, d) { var s = v.toFixed(d); return /^-0\.?0*$/.test(s) ? s.slice(1) : s; }
     readout.textContent =
-      "t " + r[0].toFixed(dec) + " s\nspeed       " + r[4].toFixed(2) + " m/s\nsteer       " +
-      r[5].toFixed(3) + " rad\ncross-track " + r[6].toFixed(2) + " m\nclearance   " +
-      (r[7] < 0 ? "-" : r[7].toFixed(2) + " m") + "\nplan        " + plan +
+      "t " + r[0].toFixed(dec) + " s\nspeed       " + nosign(r[4], 2) + " m/s\nsteer       " +
+      nosign(r[5], 3) + " rad\ncross-track " + nosign(r[6], 2) + " m\nclearance   " +
+      (r[7] < 0 ? "-" : nosign(r[7], 2) + " m") + "\nplan        " + plan +
       (k === n - 1 ? "\noutcome     " + D.outcome : "") + (inc ? "\nincident    " + inc : "");
   }
   var timer = null, last = null, acc = 0;

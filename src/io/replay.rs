@@ -28,10 +28,10 @@ use crate::episode::EpisodeResult;
 use crate::geometry::{P, Shape};
 use crate::world::{Motion, World};
 
-/// Rounds to millimetres for the inline data.
+/// Rounds to millimetres for the inline data (−0 becomes 0: no "-0.0" in the page).
 fn mm(v: f64) -> f64 {
     if v.is_finite() {
-        (v * 1000.0).round() / 1000.0
+        (v * 1000.0).round() / 1000.0 + 0.0
     } else {
         -1.0
     }
@@ -283,6 +283,15 @@ mod tests {
         let key = format!(" {name}=\"");
         let j = i + text[i..].find(&key).unwrap() + key.len();
         &text[j..j + text[j..].find('"').unwrap()]
+    }
+
+    #[test]
+    fn inline_values_that_round_to_zero_have_no_sign() {
+        for v in [-0.0, -0.0004, 0.0004] {
+            assert_eq!(mm(v).to_bits(), 0.0f64.to_bits(), "{v}");
+        }
+        assert_eq!(mm(-0.0006), -0.001);
+        assert_eq!(serde_json::json!([mm(-0.0001)]).to_string(), "[0.0]");
     }
 
     #[test]
