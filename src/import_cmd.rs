@@ -55,6 +55,8 @@ pub fn run(cmd: ImportCmd) -> anyhow::Result<ExitCode> {
         ))
         .into());
     }
+    prrtc::io::atomic::check_file_place(&output)
+        .with_context(|| format!("cannot write the world to {}", output.display()))?;
     let imported = import_file(&scenario, &opts).map_err(|e| BadInput(e.to_string()))?;
     // an existing symlink at `output` is replaced by the world, like every prrtc output
     // (io::atomic renames over the path; the link's target is left alone)

@@ -339,6 +339,7 @@ fn check(args: &[PathBuf]) -> anyhow::Result<ExitCode> {
 
 fn render(world: &Path, output: &Path) -> anyhow::Result<ExitCode> {
     svg_name(output)?;
+    prrtc::io::atomic::check_file_place(output)?;
     let w = load(world)?;
     let scene = prrtc::render::Scene::new(&w);
     prrtc::io::atomic::write_atomic(output, scene.to_svg().as_bytes())?;
@@ -356,6 +357,7 @@ fn plan(
 ) -> anyhow::Result<ExitCode> {
     if let Some(out) = output {
         svg_name(out)?;
+        prrtc::io::atomic::check_file_place(out)?;
     }
     let w = load(world)?;
     let kind = match planner {
@@ -451,6 +453,10 @@ fn compare(
     }
     if let Some(p) = plot {
         svg_name(p)?;
+        prrtc::io::atomic::check_file_place(p)?;
+    }
+    if let Some(p) = ompl_log {
+        prrtc::io::atomic::check_file_place(p)?;
     }
     let mut w = load(world)?;
     let specs = planners

@@ -62,6 +62,9 @@ pub fn run(a: &RunArgs) -> anyhow::Result<ExitCode> {
         return Err(BadInput("--seed and --seeds exclude each other".into()).into());
     }
     let preset = disturbance(&a.disturbance)?;
+    if let Some(j) = &a.junit {
+        prrtc::io::atomic::check_file_place(j)?;
+    }
     if several || a.seeds.is_some() || a.junit.is_some() {
         if a.out.is_some() {
             return Err(BadInput(

@@ -539,3 +539,62 @@ fn a_study_out_that_is_a_file_is_refused_by_name() {
         assert_eq!(std::fs::read_to_string(&file).unwrap(), "kept");
     }
 }
+
+/// A file output in a directory that does not exist is refused before any work (exit 3,
+/// naming the directory): `run --check --junit` used to run every episode first.
+#[test]
+fn a_file_output_in_a_missing_directory_is_refused_up_front() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("nope");
+    let m = |f: &str| missing.join(f).to_str().unwrap().to_string();
+    let root = env!("CARGO_MANIFEST_DIR");
+    let world = format!("{root}/worlds/comparison.ron");
+    let cases: Vec<Vec<String>> = vec![
+        vec![
+            "run".into(),
+            format!("{root}/worlds"),
+            "--check".into(),
+            "--junit".into(),
+            m("j.xml"),
+        ],
+        vec!["plan".into(), world.clone(), "-o".into(), m("p.svg")],
+        vec!["render".into(), world.clone(), "-o".into(), m("r.svg")],
+        vec![
+            "compare".into(),
+            world.clone(),
+            "--runs".into(),
+            "1".into(),
+            "--plot".into(),
+            m("c.svg"),
+        ],
+        vec![
+            "compare".into(),
+            world.clone(),
+            "--runs".into(),
+            "1".into(),
+            "--ompl-log".into(),
+            m("l.log"),
+        ],
+        vec![
+            "import".into(),
+            "commonroad".into(),
+            format!("{root}/tests/commonroad/parked_car.xml"),
+            "-o".into(),
+            m("w.ron"),
+        ],
+    ];
+    for args in cases {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_prrtc"))
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(3), "{args:?}: {err}");
+        assert!(
+            err.contains("does not exist") && err.contains("nope"),
+            "{args:?}: {err}"
+        );
+        assert!(out.stdout.is_empty(), "{args:?}: worked before refusing");
+        assert!(!missing.exists());
+    }
+}

@@ -42,6 +42,28 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     write_all_atomic(&[(path, bytes)])
 }
 
+/// Checks, before any work, that the file `path` can be placed: its directory exists and is
+/// a directory (a file output does not create directories; a run that ends in "No such file
+/// or directory" after minutes of work is the alternative).
+pub fn check_file_place(path: &Path) -> Result<(), OutputError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => return Ok(()),
+    };
+    if dir.is_dir() {
+        return Ok(());
+    }
+    let why = if dir.exists() {
+        format!("{} is not a directory", dir.display())
+    } else {
+        format!("directory {} does not exist", dir.display())
+    };
+    Err(OutputError::io(path)(std::io::Error::new(
+        std::io::ErrorKind::NotFound,
+        why,
+    )))
+}
+
 /// Creates `dir` and its parents.
 pub fn create_dir(dir: &Path) -> Result<(), OutputError> {
     std::fs::create_dir_all(dir).map_err(OutputError::io(dir))
