@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Subcommand;
 use prrtc::import::commonroad::{Options, import_file};
+use prrtc::io::text::count;
 
 use crate::exit::{BadInput, EXIT_CODES};
 
@@ -67,13 +68,13 @@ pub fn run(cmd: ImportCmd) -> anyhow::Result<ExitCode> {
     }
     let w = &imported.world;
     println!(
-        "{} -> {}: {} road pieces, {} curbs, {} lanes, {} obstacles ({} moving)",
+        "{} -> {}: {}, {}, {}, {} ({} moving)",
         scenario.display(),
         output.display(),
-        w.spec.roads.len(),
-        w.curbs.len(),
-        w.spec.lanes.len(),
-        w.spec.obstacles.len(),
+        count(w.spec.roads.len(), "road piece", "road pieces"),
+        count(w.curbs.len(), "curb", "curbs"),
+        count(w.spec.lanes.len(), "lane", "lanes"),
+        count(w.spec.obstacles.len(), "obstacle", "obstacles"),
         w.moving_count()
     );
     Ok(ExitCode::SUCCESS)

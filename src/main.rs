@@ -319,9 +319,9 @@ fn check(args: &[PathBuf]) -> anyhow::Result<ExitCode> {
     for p in &paths {
         match World::load(p) {
             Ok(w) => outln!(
-                "ok  {}: {} obstacles, {} moving",
+                "ok  {}: {}, {} moving",
                 plain_name(&p.display().to_string()),
-                w.spec.obstacles.len(),
+                prrtc::io::text::count(w.spec.obstacles.len(), "obstacle", "obstacles"),
                 w.moving_count()
             )?,
             Err(e) => {

@@ -416,7 +416,15 @@ fn output_failures_svg_names_and_check_json() {
         .unwrap();
     assert_eq!(out.status.code(), Some(3));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(err.matches("os error 2").count(), 1, "{err}");
+    assert_eq!(err.matches("does not exist").count(), 1, "{err}");
+    // a directory that exists but takes no new file: the OS's reason, once
+    let out = std::process::Command::new(bin)
+        .args(["plan", world, "-o", "/proc/x.svg"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.matches("os error").count(), 1, "{err}");
     let dir = std::env::temp_dir().join(format!("prrtc-svgname-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let png = dir.join("x.png");

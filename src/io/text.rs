@@ -71,3 +71,31 @@ mod tests {
         assert_eq!(back["name"], name);
     }
 }
+
+/// `n` and the noun for it: `1 episode`, `2 episodes` (`many` is the plural).
+pub fn count(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
+/// The seeds `0..n` as a reader counts them: `seed 0`, `seeds 0–4`.
+pub fn seed_range(n: usize) -> String {
+    match n {
+        0 => "no seeds".into(),
+        1 => "seed 0".into(),
+        n => format!("seeds 0–{}", n - 1),
+    }
+}
+
+#[cfg(test)]
+mod count_tests {
+    use super::{count, seed_range};
+
+    #[test]
+    fn counts_and_seed_ranges_read_as_english() {
+        assert_eq!(count(1, "episode", "episodes"), "1 episode");
+        assert_eq!(count(0, "episode", "episodes"), "0 episodes");
+        assert_eq!(count(7, "radius", "radii"), "7 radii");
+        assert_eq!(seed_range(1), "seed 0");
+        assert_eq!(seed_range(5), "seeds 0–4");
+    }
+}

@@ -168,10 +168,10 @@ impl Comparison {
     /// A plain-text table.
     pub fn table(&self) -> String {
         let mut s = format!(
-            "world {} — {} runs per planner (seeds 0..{})\n{:<12} {:>8} {:>10} {:>17} {:>10} {:>10} {:>10} {:>10}\n",
+            "world {} — {} per planner ({})\n{:<12} {:>8} {:>10} {:>17} {:>10} {:>10} {:>10} {:>10}\n",
             crate::io::text::plain_name(&self.world),
-            self.runs,
-            self.runs,
+            crate::io::text::count(self.runs, "run", "runs"),
+            crate::io::text::seed_range(self.runs),
             "planner",
             "success",
             "mean_it",

@@ -128,8 +128,10 @@ fn draw<DB: DrawingBackend>(
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     root.fill(&WHITE).map_err(e)?;
     let title = format!(
-        "Planner comparison on {}: {} runs per planner (seeds 0..{})",
-        c.world, c.runs, c.runs
+        "Planner comparison on {}: {} per planner ({})",
+        c.world,
+        crate::io::text::count(c.runs, "run", "runs"),
+        crate::io::text::seed_range(c.runs)
     );
     let root = root.titled(&title, ("sans-serif", 20)).map_err(e)?;
     let (_, h) = root.dim_in_pixel();

@@ -27,8 +27,9 @@ impl MergeReport {
     /// The line printed after the table.
     pub fn closing_line(&self, dirs: usize, out: &Path) -> String {
         format!(
-            "merged {dirs} directories: {} episodes{}; outputs in {}\n",
-            self.rows,
+            "merged {}: {}{}; outputs in {}\n",
+            crate::io::text::count(dirs, "directory", "directories"),
+            crate::io::text::count(self.rows, "episode", "episodes"),
             if self.missing > 0 {
                 format!(", {} of the study's episodes missing", self.missing)
             } else {

@@ -102,8 +102,8 @@ fn draw<DB: DrawingBackend>(
     let gap = (step / 3.0 / n_worlds as f64).min((x1 - x0) * 0.012);
     let offsets = dodge_offsets(n_worlds, gap);
     let title = format!(
-        "Safety-radius study: {} seeds per radius, planner {}, disturbances {}",
-        m.seeds,
+        "Safety-radius study: {} per radius, planner {}, disturbances {}",
+        crate::io::text::count(m.seeds, "seed", "seeds"),
         m.planner.as_deref().unwrap_or("(each world's)"),
         m.disturbance.name()
     );

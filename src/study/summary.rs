@@ -343,7 +343,8 @@ pub fn table(m: &Manifest, s: &[SummaryRow]) -> String {
         let w = shown;
         match z {
             Some((r, n, ub)) => t.push_str(&format!(
-                "{w}: zero incidents from r_s = {r:.2} m on ({n} episodes at that radius; incident rate < {:.1} % at 95 % confidence)\n",
+                "{w}: zero incidents from r_s = {r:.2} m on ({} at that radius; incident rate < {:.1} % at 95 % confidence)\n",
+                crate::io::text::count(n, "episode", "episodes"),
                 ub * 100.0
             )),
             None => t.push_str(&format!(

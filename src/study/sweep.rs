@@ -111,8 +111,8 @@ impl StudyReport {
     /// The line printed after the table: what was on disk, what ran, where the outputs are.
     pub fn closing_line(&self, out: &std::path::Path) -> String {
         format!(
-            "{} episodes: {} already on disk, {} run in {:.1} s{}; outputs in {}\n",
-            self.total,
+            "{}: {} already on disk, {} run in {:.1} s{}; outputs in {}\n",
+            crate::io::text::count(self.total, "episode", "episodes"),
             self.skipped,
             self.ran,
             self.wall_s,
@@ -285,11 +285,11 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
     let jobs = effective_jobs(opts.jobs, todo.len());
     {
         let note = format!(
-            "{} episodes ({} worlds × {} radii × {} seeds{}), {on_disk} on disk, {} to run on {jobs} thread(s)",
-            set.len(),
-            manifest.worlds.len(),
-            manifest.radii.len(),
-            manifest.seeds,
+            "{} ({} × {} × {}{}), {on_disk} on disk, {} to run on {jobs} thread(s)",
+            crate::io::text::count(set.len(), "episode", "episodes"),
+            crate::io::text::count(manifest.worlds.len(), "world", "worlds"),
+            crate::io::text::count(manifest.radii.len(), "radius", "radii"),
+            crate::io::text::count(manifest.seeds, "seed", "seeds"),
             opts.shard
                 .map(|s| format!(", shard {}/{}", s.k, s.n))
                 .unwrap_or_default(),
