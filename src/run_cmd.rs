@@ -116,10 +116,12 @@ pub fn run(a: &RunArgs) -> anyhow::Result<ExitCode> {
     let mut ok = s.outcome == Outcome::Reached && s.incidents.is_empty();
     if let Some(results) = &checks {
         if results.is_empty() && !a.json {
-            outln!(
-                "check: {} has no expect section; nothing to check",
-                world.display()
-            )?;
+            let what = if w.spec.expect.is_some() {
+                "an empty expect section"
+            } else {
+                "no expect section"
+            };
+            outln!("check: {} has {what}; nothing to check", world.display())?;
         }
         ok = results.iter().all(|e| e.pass);
         if !a.json {
