@@ -107,9 +107,19 @@ pub fn run(a: &RunArgs) -> anyhow::Result<ExitCode> {
             )?;
         }
         if s.outcome == Outcome::InvalidStart {
+            // the planner's reason names what the start hits (as `plan` prints it)
+            let why = res
+                .plans
+                .iter()
+                .map(|p| p.reason.as_str())
+                .find(|r| !r.is_empty())
+                .unwrap_or(
+                    "the footprint inflated to r_s overlaps an obstacle, a curb or the bounds",
+                );
             outln!(
-                "note: the start is invalid at r_s {:.2} m (the footprint inflated to r_s overlaps an obstacle, a curb or the bounds); nothing was driven",
-                s.safety_radius_m
+                "note: the start is invalid at r_s {:.2} m ({}); nothing was driven",
+                s.safety_radius_m,
+                plain_name(why)
             )?;
         }
     }

@@ -606,3 +606,21 @@ fn a_file_output_in_a_missing_directory_is_refused_up_front() {
         assert!(!missing.exists());
     }
 }
+
+/// `run` says what an invalid start hits, as `plan` does (it gave a generic note).
+#[test]
+fn run_names_what_an_invalid_start_hits() {
+    let world = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/roads/start_before_obstacle.ron"
+    );
+    for cmd in ["run", "plan"] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_prrtc"))
+            .args([cmd, world, "--safety-radius", "4.5"])
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(text.contains("invalid_start"), "{cmd}: {text}");
+        assert!(text.contains("obstacle \"stopped_car\""), "{cmd}: {text}");
+    }
+}
