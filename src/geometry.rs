@@ -27,6 +27,9 @@ pub enum Shape {
     Polygon(Vec<P>),
 }
 
+/// The finest spacing of outline points [m] (`sensing.outline_spacing`'s lower bound).
+pub const MIN_OUTLINE_SPACING: f64 = 1e-3;
+
 impl Shape {
     /// Axis-aligned bounding box (min, max) [m].
     pub fn aabb(&self) -> (P, P) {
@@ -48,12 +51,13 @@ impl Shape {
     }
 
     /// Points along the outline spaced at most `spacing` [m] apart (polygon vertices are
-    /// always included), counter-clockwise.
+    /// always included), counter-clockwise; a spacing below [`MIN_OUTLINE_SPACING`] (which
+    /// a world cannot ask for) counts as that.
     pub fn outline_points(&self, spacing: f64) -> Vec<P> {
-        let spacing = if spacing.is_finite() && spacing > 1e-3 {
+        let spacing = if spacing.is_finite() && spacing > MIN_OUTLINE_SPACING {
             spacing
         } else {
-            1e-3
+            MIN_OUTLINE_SPACING
         };
         match self {
             Shape::Circle { center, radius } => {

@@ -494,6 +494,16 @@ pub(crate) fn validate(w: &WorldSpec) -> Vec<Problem> {
         let s = w.sensing;
         c.positive("range", s.range);
         c.positive("outline_spacing", s.outline_spacing);
+        let min = crate::geometry::MIN_OUTLINE_SPACING;
+        if s.outline_spacing > 0.0 && s.outline_spacing < min {
+            c.fail_at(
+                "outline_spacing",
+                format!(
+                    "must be at least {min} m (the finest outline the sensor makes), got {}",
+                    s.outline_spacing
+                ),
+            );
+        }
         if let Some(f) = s.fov
             && c.finite("fov", f)
             && !(f > 0.0 && f <= std::f64::consts::TAU)
