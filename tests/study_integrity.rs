@@ -277,7 +277,15 @@ fn merge_refuses_an_out_holding_another_study_or_other_files() {
     };
     let m = err(sweep::merge(std::slice::from_ref(&a), &b));
     assert!(m.contains("holds a different study"), "{m}");
+    // it says what differs (it listed what might)
+    assert!(m.contains("its radii are [1.2]"), "{m}");
     assert_eq!(std::fs::read(b.join("episodes.csv")).unwrap(), b_before);
+    // two inputs of different studies: the same
+    let m = err(sweep::merge(&[a.clone(), b.clone()], &d.join("ab")));
+    assert!(
+        m.contains("a different study from") && m.contains("radii"),
+        "{m}"
+    );
     let other = d.join("other");
     std::fs::create_dir_all(&other).unwrap();
     std::fs::write(other.join("notes.txt"), "mine").unwrap();

@@ -450,6 +450,26 @@ impl Manifest {
         (w * self.radii.len() + r) * self.seeds + s
     }
 
+    /// What differs between two studies, shards aside (for merge's refusal): each item as
+    /// resume names it, "its" being `self`, "asked for" `other`.
+    pub(super) fn study_differences(&self, other: &Manifest) -> String {
+        let unsharded = |m: &Manifest| Manifest {
+            shard: None,
+            ..m.clone()
+        };
+        let mut v = unsharded(self).resume_conflicts(&unsharded(other));
+        if self.seeds != other.seeds {
+            v.push(format!(
+                "its seeds are {}, the other's {}",
+                self.seeds, other.seeds
+            ));
+        }
+        if v.is_empty() {
+            v.push("their study.json differ".into());
+        }
+        v.join("; ").replace("asked for", "the other's")
+    }
+
     pub(super) fn same_study(&self, other: &Manifest) -> bool {
         Manifest {
             shard: None,

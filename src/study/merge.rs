@@ -82,9 +82,10 @@ fn check_out(out: &Path, study: &Manifest) -> Result<Option<Manifest>, StudyErro
     if let Some(m) = read_manifest(out)? {
         if !m.same_study(study) {
             return Err(StudyError::Input(format!(
-                "--out {}: holds a different study (worlds, radii, seeds, planner, disturbance or build differ); \
+                "--out {}: holds a different study ({}); \
                  merge writes only into a new or empty directory or one of the same study; choose another --out",
-                out.display()
+                out.display(),
+                m.study_differences(study)
             )));
         }
         return Ok(Some(m));
@@ -119,9 +120,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, StudyError> {
             None => manifest = Some(m.clone()),
             Some(first) if !first.same_study(&m) => {
                 return Err(StudyError::Input(format!(
-                    "{}: a different study from {} (worlds, radii, seeds, planner, disturbance or build differ)",
+                    "{}: a different study from {} ({})",
                     d.display(),
-                    dirs[0].display()
+                    dirs[0].display(),
+                    m.study_differences(first)
                 )));
             }
             _ => {}
