@@ -48,8 +48,10 @@ pub fn labelled_sink(label: &'static str) -> ProgressSink {
                     b.inc(1);
                 } else {
                     let (d, total) = (*done, *total);
-                    let step = (total / 10).max(1);
-                    if d.is_multiple_of(step) || d == total {
+                    // a line each time another tenth is done (at most 10 lines, also for
+                    // fewer than 20 episodes), and at the end
+                    let tenth = |k: usize| k * 10 / total.max(1);
+                    if d == total || (d > 0 && tenth(d) > tenth(d - 1)) {
                         let el = st.start.elapsed().as_secs_f64();
                         let eta = el / d as f64 * (total - d) as f64;
                         let _ = errln!(
