@@ -410,21 +410,19 @@ fn an_unreadable_world_is_reported_once() {
 fn output_failures_svg_names_and_check_json() {
     let bin = env!("CARGO_BIN_EXE_prrtc");
     let world = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/comparison.ron");
-    let out = std::process::Command::new(bin)
-        .args(["plan", world, "-o", "/nonexistent/dir/x.svg"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(3));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(err.matches("does not exist").count(), 1, "{err}");
-    // a directory that exists but takes no new file: the OS's reason, once
-    let out = std::process::Command::new(bin)
-        .args(["plan", world, "-o", "/proc/x.svg"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(3));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(err.matches("os error").count(), 1, "{err}");
+    // a missing directory, and one that exists but takes no new file: the reason, once
+    for (path, reason) in [
+        ("/nonexistent/dir/x.svg", "does not exist"),
+        ("/proc/x.svg", "os error"),
+    ] {
+        let out = std::process::Command::new(bin)
+            .args(["plan", world, "-o", path])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(3));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.matches(reason).count(), 1, "{err}");
+    }
     let dir = std::env::temp_dir().join(format!("prrtc-svgname-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let png = dir.join("x.png");
