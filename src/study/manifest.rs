@@ -371,17 +371,23 @@ impl Manifest {
     /// extend or shrink the set; episode seeds do not depend on it) and the derived
     /// `machine_dependent`. Empty: the same study.
     pub fn resume_conflicts(&self, new: &Manifest) -> Vec<String> {
+        self.conflicts(new, ("this is", "asked for"))
+    }
+
+    /// [`Manifest::resume_conflicts`], `new`'s side named by `this` (its build) and `them`
+    /// (every other value).
+    fn conflicts(&self, new: &Manifest, (this, them): (&str, &str)) -> Vec<String> {
         let mut v = Vec::new();
         if self.build != new.build {
             v.push(format!(
-                "it was written by {}, this is {} (rows of another build may differ)",
+                "it was written by {}, {this} {} (rows of another build may differ)",
                 self.build, new.build
             ));
         }
         let names = |m: &Manifest| m.worlds.iter().map(|w| w.name.clone()).collect::<Vec<_>>();
         if names(self) != names(new) {
             v.push(format!(
-                "its worlds are {:?}, asked for {:?}",
+                "its worlds are {:?}, {them} {:?}",
                 names(self),
                 names(new)
             ));
@@ -395,7 +401,7 @@ impl Manifest {
                 }
                 if o.planner != n.planner {
                     v.push(format!(
-                        "world {:?} ran planner {}, asked for {}",
+                        "world {:?} ran planner {}, {them} {}",
                         o.name, o.planner, n.planner
                     ));
                 }
@@ -409,27 +415,27 @@ impl Manifest {
         }
         if self.radii != new.radii {
             v.push(format!(
-                "its radii are {:?}, asked for {:?}",
+                "its radii are {:?}, {them} {:?}",
                 self.radii, new.radii
             ));
         }
         if self.planner != new.planner {
             v.push(format!(
-                "its --planner is {}, asked for {}",
+                "its --planner is {}, {them} {}",
                 self.planner.as_deref().unwrap_or("(each world's)"),
                 new.planner.as_deref().unwrap_or("(each world's)")
             ));
         }
         if self.tracker != new.tracker {
             v.push(format!(
-                "its tracker is {}, asked for {}",
+                "its tracker is {}, {them} {}",
                 self.tracker.as_deref().unwrap_or("stanley+mpc"),
                 new.tracker.as_deref().unwrap_or("stanley+mpc")
             ));
         }
         if self.disturbance != new.disturbance {
             v.push(format!(
-                "its --disturbance is {}, asked for {}",
+                "its --disturbance is {}, {them} {}",
                 self.disturbance.name(),
                 new.disturbance.name()
             ));
@@ -437,7 +443,7 @@ impl Manifest {
         if self.shard != new.shard {
             let f = |s: Option<Shard>| s.map_or("none".to_string(), |s| format!("{}/{}", s.k, s.n));
             v.push(format!(
-                "its --shard is {}, asked for {}",
+                "its --shard is {}, {them} {}",
                 f(self.shard),
                 f(new.shard)
             ));
@@ -450,14 +456,12 @@ impl Manifest {
         (w * self.radii.len() + r) * self.seeds + s
     }
 
-    /// What differs between two studies, shards aside (for merge's refusal): each item as
-    /// resume names it, "its" being `self`, "asked for" `other`.
+    /// What differs between two studies, shards aside (for merge's refusal), each item as
+    /// resume names it, `other` being "the other".
     pub(super) fn study_differences(&self, other: &Manifest) -> String {
-        let unsharded = |m: &Manifest| Manifest {
-            shard: None,
-            ..m.clone()
-        };
-        let mut v = unsharded(self).resume_conflicts(&unsharded(other));
+        let mut v = self
+            .without_shard()
+            .conflicts(&other.without_shard(), ("the other is", "the other's"));
         if self.seeds != other.seeds {
             v.push(format!(
                 "its seeds are {}, the other's {}",
@@ -467,16 +471,18 @@ impl Manifest {
         if v.is_empty() {
             v.push("their study.json differ".into());
         }
-        v.join("; ").replace("asked for", "the other's")
+        v.join("; ")
     }
 
+    /// Whether two manifests are the same study, shards aside.
     pub(super) fn same_study(&self, other: &Manifest) -> bool {
+        self.without_shard() == other.without_shard()
+    }
+
+    fn without_shard(&self) -> Manifest {
         Manifest {
             shard: None,
             ..self.clone()
-        } == Manifest {
-            shard: None,
-            ..other.clone()
         }
     }
 }

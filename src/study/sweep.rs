@@ -222,7 +222,7 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyReport, StudyError> {
         disturbance: opts.disturbance,
         shard: opts.shard,
     };
-    if std::fs::symlink_metadata(&opts.out).is_ok_and(|m| !m.is_dir()) && !opts.out.is_dir() {
+    if opts.out.symlink_metadata().is_ok() && !opts.out.is_dir() {
         // as `run --out` says it (create_dir_all's "File exists" names no reason)
         return Err(io_err(&opts.out)(std::io::Error::other(
             "exists and is not a directory",

@@ -487,7 +487,7 @@ impl Checker {
         let bad = match verdict {
             Some(b) => {
                 if self.verify_pretest {
-                    self.verify_verdict(s, f, e, thr, b, m);
+                    self.verify_verdict(&pose(), s, f, e, thr, (b, m));
                 }
                 b
             }

@@ -13,26 +13,25 @@
 //! point-in-polygon orientation tests (the pre-test separates by axes), distances by its own
 //! point–segment formula.
 
-use parry2d::math::{Pose, Vector};
+use parry2d::math::Pose;
 
 use super::{Checker, Entry, Foot, Geom, Measured};
 use crate::vehicle::State;
 
 impl Checker {
     /// Panics unless the pre-test's verdict `bad` for entry `e` at the footprint `f` of `s`
-    /// (having measured `m`, against the threshold `thr` [m]) is parry's verdict or, where
-    /// parry says otherwise, the independent distance's.
+    /// (parry's `pose` of it; having measured `m`, against the threshold `thr` [m]) is
+    /// parry's verdict or, where parry says otherwise, the independent distance's.
     pub(super) fn verify_verdict(
         &self,
+        pose: &Pose,
         s: &State,
         f: &Foot,
         e: &Entry,
         thr: f32,
-        bad: bool,
-        m: Measured,
+        (bad, m): (bool, Measured),
     ) {
-        let pose = Pose::new(Vector::new(f.tx, f.ty), s.heading as f32);
-        if bad == self.parry_bad(&pose, e, thr) {
+        if bad == self.parry_bad(pose, e, thr) {
             return;
         }
         let judged = reference_distance(&f.rect, &e.geom);
