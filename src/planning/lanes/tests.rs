@@ -13,6 +13,21 @@ fn straight() -> LaneGuide {
     LaneGuide::new(lane.centre.clone(), 4.0, vec![lane, oncoming]).unwrap()
 }
 
+/// `route` as a 3.5 m lane, and the oncoming lane 3.5 m beside it (+y), driven backwards.
+fn with_oncoming_lane(route: &[P]) -> Vec<GuideLane> {
+    let back: Vec<P> = route.iter().rev().map(|p| P::new(p.x, p.y + 3.5)).collect();
+    vec![
+        GuideLane {
+            centre: route.to_vec(),
+            width: 3.5,
+        },
+        GuideLane {
+            centre: back,
+            width: 3.5,
+        },
+    ]
+}
+
 #[test]
 fn projection_point_and_direction_of_travel() {
     let g = straight();
@@ -108,17 +123,7 @@ fn pruned_projection_and_wrong_way_match_the_plain_scan_bit_for_bit() {
             let p = *route.last().unwrap();
             route.push(P::new(p.x + l * h.cos(), p.y + l * h.sin()));
         }
-        let back: Vec<P> = route.iter().rev().map(|p| P::new(p.x, p.y + 3.5)).collect();
-        let lanes = vec![
-            GuideLane {
-                centre: route.clone(),
-                width: 3.5,
-            },
-            GuideLane {
-                centre: back,
-                width: 3.5,
-            },
-        ];
+        let lanes = with_oncoming_lane(&route);
         let g = LaneGuide::new(route.clone(), 3.5, lanes.clone()).unwrap();
         for _ in 0..300 {
             let p = route[rng.random_range(0..route.len())];
@@ -178,17 +183,7 @@ fn projection_and_wrong_way_hold_on_adversarial_routes() {
             let p = *route.last().unwrap();
             route.push(P::new(p.x + l * h.cos(), p.y + l * h.sin()));
         }
-        let back: Vec<P> = route.iter().rev().map(|p| P::new(p.x, p.y + 3.5)).collect();
-        let lanes = vec![
-            GuideLane {
-                centre: route.clone(),
-                width: 3.5,
-            },
-            GuideLane {
-                centre: back,
-                width: 3.5,
-            },
-        ];
+        let lanes = with_oncoming_lane(&route);
         let Some(g) = LaneGuide::new(route.clone(), 3.5, lanes.clone()) else {
             continue;
         };
